@@ -1,0 +1,12 @@
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_executable(persuade)
+include(sources.cmake)
+target_link_libraries(persuade PRIVATE persuade::core CLI11::CLI11 nlohmann_json::nlohmann_json
+  persuade_warnings persuade_sanitize)
+foreach(module IN ITEMS analysis filter tracker stimulus protocols)
+  if(TARGET persuade_${module})
+    target_link_libraries(persuade PRIVATE persuade::${module})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+# Sources of the persuade executable: main, CLI wiring and one file per
+# command group. Listed by hand.
+target_sources(persuade PRIVATE main.cpp cli_support.cpp commands_version.cpp)

@@ -1,0 +1,41 @@
+# Helpers shared by every module's CMakeLists.txt.
+
+# Warning flags for project code (third-party headers come in as SYSTEM).
+add_library(persuade_warnings INTERFACE)
+target_compile_options(persuade_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+  -Wcast-align -Woverloaded-virtual -Wformat=2)
+
+add_library(persuade_sanitize INTERFACE)
+if(PERSUADE_SANITIZE)
+  target_compile_options(persuade_sanitize INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(persuade_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+# persuade_module(NAME SOURCES ... [DEPS ...])
+# Declares library persuade_<NAME> with alias persuade::<NAME>, public headers
+# in <NAME>/include (included as <persuade/<NAME>/...>).
+function(persuade_module name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS")
+  add_library(persuade_${name} STATIC ${arg_SOURCES})
+  add_library(persuade::${name} ALIAS persuade_${name})
+  target_include_directories(persuade_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(persuade_${name}
+    PUBLIC ${arg_PUBLIC_DEPS} persuade_sanitize
+    PRIVATE ${arg_PRIVATE_DEPS} persuade_warnings)
+  target_compile_definitions(persuade_${name} PRIVATE
+    PERSUADE_VERSION="${PROJECT_VERSION}")
+endfunction()
+
+# persuade_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# One GoogleTest executable registered with CTest, one CTest test per TEST().
+function(persuade_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LIBS;LABELS")
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE ${arg_LIBS} GTest::gtest GTest::gmock
+    GTest::gtest_main persuade_warnings persuade_test_support)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS "${arg_LABELS}" TIMEOUT 600)
+endfunction()

@@ -1,0 +1,4 @@
+persuade_test(app_tests
+  SOURCES cli_test.cpp
+  LIBS persuade::core
+  LABELS app)

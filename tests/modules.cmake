@@ -1,0 +1,3 @@
+# Test folders, one per module (merged by union across branches).
+add_subdirectory(core)
+add_subdirectory(app)
