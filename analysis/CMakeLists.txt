@@ -1,0 +1,13 @@
+# persuade::analysis: gaze input, fixations, ROI metrics, statistics, reports.
+# No GL or device headers here.
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json REQUIRED)
+
+set(ANALYSIS_SOURCES)
+include(sources.cmake)
+persuade_module(analysis
+  SOURCES ${ANALYSIS_SOURCES}
+  PUBLIC_DEPS persuade::core
+  PRIVATE_DEPS Boost::boost ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_include_directories(persuade_analysis SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,1 @@
+# Sources of persuade::analysis, one per line (merged by union across branches).

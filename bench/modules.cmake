@@ -1,0 +1,1 @@
+# Benchmark folders, one per module (merged by union across branches).

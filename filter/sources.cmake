@@ -1,0 +1,1 @@
+# Sources of persuade::filter, one per line (merged by union across branches).
