@@ -6,6 +6,9 @@ find_package(nlohmann_json REQUIRED)
 
 set(ANALYSIS_SOURCES)
 include(sources.cmake)
+if(NOT ANALYSIS_SOURCES)
+  return()  # nothing built yet in this module
+endif()
 persuade_module(analysis
   SOURCES ${ANALYSIS_SOURCES}
   PUBLIC_DEPS persuade::core

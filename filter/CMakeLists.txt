@@ -5,6 +5,9 @@ find_package(OpenMP)
 
 set(FILTER_SOURCES)
 include(sources.cmake)
+if(NOT FILTER_SOURCES)
+  return()  # nothing built yet in this module
+endif()
 persuade_module(filter
   SOURCES ${FILTER_SOURCES}
   PUBLIC_DEPS persuade::core Eigen3::Eigen)
