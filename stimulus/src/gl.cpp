@@ -1,0 +1,106 @@
+#include "gl.hpp"
+
+#include <cstdio>
+#include <string>
+
+#include "persuade/core/error.hpp"
+
+namespace persuade::stimulus::gl {
+namespace {
+
+std::string hex(unsigned value) {
+  char buffer[16];
+  std::snprintf(buffer, sizeof buffer, "0x%04x", value);
+  return buffer;
+}
+
+GLuint compile(GLenum kind, std::string_view source) {
+  const GLuint shader = glCreateShader(kind);
+  const char* text = source.data();
+  const auto length = static_cast<GLint>(source.size());
+  glShaderSource(shader, 1, &text, &length);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    glDeleteShader(shader);
+    throw RunError(std::string("shader compilation failed: ") + log);
+  }
+  return shader;
+}
+
+}  // namespace
+
+GLuint build_program(std::string_view vertex_source, std::string_view fragment_source) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, vertex_source);
+  const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment_source);
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    glDeleteProgram(program);
+    throw RunError(std::string("shader link failed: ") + log);
+  }
+  return program;
+}
+
+void check_error(std::string_view what) {
+  const GLenum error = glGetError();
+  if (error != GL_NO_ERROR) throw RunError(std::string(what) + ": OpenGL error " + hex(error));
+}
+
+void delete_program(GLuint id) {
+  glDeleteProgram(id);
+}
+void delete_buffer(GLuint id) {
+  glDeleteBuffers(1, &id);
+}
+void delete_vertex_array(GLuint id) {
+  glDeleteVertexArrays(1, &id);
+}
+void delete_texture(GLuint id) {
+  glDeleteTextures(1, &id);
+}
+void delete_framebuffer(GLuint id) {
+  glDeleteFramebuffers(1, &id);
+}
+void delete_renderbuffer(GLuint id) {
+  glDeleteRenderbuffers(1, &id);
+}
+
+GLuint gen_buffer() {
+  GLuint id = 0;
+  glGenBuffers(1, &id);
+  return id;
+}
+GLuint gen_vertex_array() {
+  GLuint id = 0;
+  glGenVertexArrays(1, &id);
+  return id;
+}
+GLuint gen_texture() {
+  GLuint id = 0;
+  glGenTextures(1, &id);
+  return id;
+}
+GLuint gen_framebuffer() {
+  GLuint id = 0;
+  glGenFramebuffers(1, &id);
+  return id;
+}
+GLuint gen_renderbuffer() {
+  GLuint id = 0;
+  glGenRenderbuffers(1, &id);
+  return id;
+}
+
+}  // namespace persuade::stimulus::gl

@@ -1,0 +1,540 @@
+#include "persuade/stimulus/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "gl.hpp"
+#include "persuade/core/error.hpp"
+#include "persuade/core/text.hpp"
+#include "persuade/stimulus/curvature_tensor.hpp"
+
+namespace persuade::stimulus {
+namespace {
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in float roi;
+layout(location = 3) in vec2 contour;  // kappa_r, strength
+uniform mat4 view;
+uniform mat4 projection;
+uniform vec3 eye_world;
+uniform vec3 to_eye_ortho;
+uniform int orthographic;
+out vec3 eye_position;
+out vec3 eye_normal;
+out float roi_value;
+out vec2 contour_value;
+out float n_dot_v;
+void main() {
+  vec4 p = view * vec4(position, 1.0);
+  eye_position = p.xyz;
+  eye_normal = mat3(view) * normal;
+  roi_value = roi;
+  contour_value = contour;
+  vec3 to_eye = orthographic == 1 ? to_eye_ortho : normalize(eye_world - position);
+  n_dot_v = dot(normal, to_eye);
+  gl_Position = projection * p;
+}
+)";
+
+// Shaded pass: style 0 lambert, 1 contours, 2 silhouette.
+constexpr const char* kShadeFragment = R"(#version 330 core
+in vec3 eye_position;
+in vec3 eye_normal;
+in float roi_value;
+in vec2 contour_value;
+in float n_dot_v;
+uniform int style;
+uniform int flat_shading;
+uniform vec3 light_eye;
+uniform float ambient;
+uniform float diffuse;
+uniform float albedo;
+uniform float surface_gray;
+uniform float half_width_px;
+uniform float threshold;
+uniform int draw_suggestive;
+uniform int draw_occluding;
+out vec4 color;
+// Coverage of a line of half width h centred on the zero set of f, from f's
+// screen-space gradient: a line of constant pixel width.
+float line_at_zero(float f, float h) {
+  float g = length(vec2(dFdx(f), dFdy(f)));
+  if (g <= 0.0) return 0.0;
+  float distance_px = abs(f) / g;
+  return 1.0 - clamp(distance_px - h + 0.5, 0.0, 1.0);
+}
+void main() {
+  if (style == 0) {
+    vec3 n = flat_shading == 1 ? normalize(cross(dFdx(eye_position), dFdy(eye_position)))
+                               : normalize(eye_normal);
+    vec3 to_viewer = -eye_position;
+    if (flat_shading == 1) { if (dot(n, to_viewer) < 0.0) n = -n; }
+    else if (!gl_FrontFacing) n = -n;
+    float intensity = albedo * min(1.0, ambient + diffuse * max(dot(n, light_eye), 0.0));
+    color = vec4(vec3(intensity), 1.0);
+    return;
+  }
+  float ink = 0.0;
+  if (draw_occluding == 1) ink = max(ink, line_at_zero(n_dot_v, half_width_px));
+  if (style == 1 && draw_suggestive == 1) {
+    float strength = contour_value.y;
+    float fade = clamp((strength - threshold) / threshold, 0.0, 1.0);
+    // Only the facing side: at n.v <= 0 the radial curvature is not seen.
+    if (n_dot_v > 0.0) ink = max(ink, fade * line_at_zero(contour_value.x, half_width_px));
+  }
+  color = vec4(vec3(surface_gray * (1.0 - ink)), 1.0);
+}
+)";
+
+// Single-sample pass: red = ROI, green = covered.
+constexpr const char* kMaskFragment = R"(#version 330 core
+in vec3 eye_position;
+in vec3 eye_normal;
+in float roi_value;
+in vec2 contour_value;
+in float n_dot_v;
+out vec4 color;
+void main() { color = vec4(roi_value >= 0.5 ? 1.0 : 0.0, 1.0, 0.0, 1.0); }
+)";
+
+struct GpuMesh {
+  filter::Mesh mesh;  // kept for contour data and ROI checks
+  gl::VertexArray vao;
+  gl::Buffer positions, normals, indices, roi, contour;
+  GLsizei index_count = 0;
+  Vec3 center;
+  double radius = 0;
+  double diagonal = 0;
+  std::vector<VertexCurvature> curvature;  // computed on first contour render
+};
+
+struct Targets {
+  int width = 0, height = 0, samples = 0;
+  gl::Framebuffer ms_fbo, resolve_fbo, mask_fbo;
+  gl::Renderbuffer ms_color, ms_depth, resolve_color, mask_color, mask_depth;
+};
+
+void upload_floats(GLuint buffer, const std::vector<float>& data, GLenum usage) {
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(), usage);
+}
+
+void attribute(GLuint location, GLuint buffer, GLint components) {
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glEnableVertexAttribArray(location);
+  glVertexAttribPointer(location, components, GL_FLOAT, GL_FALSE, 0, nullptr);
+}
+
+std::vector<float> smooth_normals(const filter::Mesh& mesh) {
+  std::vector<double> n(std::size_t(mesh.vertex_count()) * 3, 0.0);
+  for (Eigen::Index f = 0; f < mesh.face_count(); ++f) {
+    const Eigen::RowVector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
+                             c = mesh.V.row(mesh.F(f, 2));
+    const Eigen::RowVector3d area_normal = (b - a).cross(c - a);  // |.| = 2 area
+    for (int k = 0; k < 3; ++k) {
+      const auto i = std::size_t(mesh.F(f, k)) * 3;
+      for (int d = 0; d < 3; ++d) n[i + std::size_t(d)] += area_normal[d];
+    }
+  }
+  std::vector<float> out(n.size());
+  for (std::size_t i = 0; i < n.size(); i += 3) {
+    const double length = std::sqrt(n[i] * n[i] + n[i + 1] * n[i + 1] + n[i + 2] * n[i + 2]);
+    const double s = length > 0 ? 1.0 / length : 0.0;
+    for (std::size_t d = 0; d < 3; ++d) out[i + d] = float(n[i + d] * s);
+  }
+  return out;
+}
+
+void set_matrix(GLuint program, const char* name, const Mat4& m) {
+  float values[16];
+  for (int i = 0; i < 16; ++i) values[i] = float(m.m[std::size_t(i)]);
+  glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, values);
+}
+
+void set_vec3(GLuint program, const char* name, const Vec3& v) {
+  glUniform3f(glGetUniformLocation(program, name), float(v.x), float(v.y), float(v.z));
+}
+
+Vec3 view_forward(const CameraSpec& camera) {
+  return normalized(camera.target - camera.eye);
+}
+
+}  // namespace
+
+RenderStyle parse_render_style(std::string_view name) {
+  if (name == "lambert") return RenderStyle::lambert;
+  if (name == "contours") return RenderStyle::contours;
+  if (name == "silhouette") return RenderStyle::silhouette;
+  std::string message =
+      "unknown style '" + std::string(name) + "' (expected lambert, contours or silhouette";
+  const std::string hint = text::nearest(name, {"lambert", "contours", "silhouette"});
+  if (!hint.empty()) message += "; did you mean '" + hint + "'?";
+  throw InputError(message + ")");
+}
+
+std::string_view to_string(RenderStyle style) {
+  switch (style) {
+    case RenderStyle::lambert:
+      return "lambert";
+    case RenderStyle::contours:
+      return "contours";
+    case RenderStyle::silhouette:
+      return "silhouette";
+  }
+  return "lambert";
+}
+
+void bounding_sphere(const filter::Vertices& V, Vec3& center, double& radius) {
+  if (V.rows() == 0) {
+    center = {};
+    radius = 0;
+    return;
+  }
+  const Eigen::RowVector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
+  center = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+  radius = 0.5 * (hi - lo).norm();
+}
+
+void choose_clip_planes(const CameraSpec& camera, const Vec3& center, double radius, double& near_z,
+                        double& far_z) {
+  const double d = dot(center - camera.eye, view_forward(camera));
+  const double r = std::max(radius, 1e-9 * std::max(1.0, std::abs(d)));
+  far_z = camera.far_plane ? *camera.far_plane : (d + r) * 1.01 + 1e-6 * r;
+  if (camera.ortho_height) {
+    near_z = camera.near_plane ? *camera.near_plane : d - r - 0.01 * r;
+    return;
+  }
+  if (far_z <= 0) throw InputError("the camera sees nothing: the mesh is behind the camera");
+  near_z = camera.near_plane ? *camera.near_plane : std::max((d - r) * 0.99, far_z * 1e-4);
+}
+
+struct Renderer::Impl {
+  std::unique_ptr<GlContext> context;
+  gl::Program shade_program, mask_program;
+  std::vector<std::unique_ptr<GpuMesh>> meshes;
+  Targets targets;
+  int max_samples = 1;
+
+  void ensure_targets(int width, int height, int samples) {
+    if (targets.width == width && targets.height == height && targets.samples == samples) return;
+    targets = Targets{};
+    targets.width = width;
+    targets.height = height;
+    targets.samples = samples;
+    const auto make_rb = [&](gl::Renderbuffer& rb, GLenum format, int s) {
+      rb.reset(gl::gen_renderbuffer());
+      glBindRenderbuffer(GL_RENDERBUFFER, rb.get());
+      if (s > 1) {
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, s, format, width, height);
+      } else {
+        glRenderbufferStorage(GL_RENDERBUFFER, format, width, height);
+      }
+    };
+    const auto make_fbo = [&](gl::Framebuffer& fbo, GLuint color, GLuint depth) {
+      fbo.reset(gl::gen_framebuffer());
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+      if (depth != 0) {
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+      }
+      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        throw RunError("cannot create a " + std::to_string(width) + "x" + std::to_string(height) +
+                       " framebuffer");
+      }
+    };
+    make_rb(targets.ms_color, GL_RGBA8, samples);
+    make_rb(targets.ms_depth, GL_DEPTH_COMPONENT32F, samples);
+    make_fbo(targets.ms_fbo, targets.ms_color.get(), targets.ms_depth.get());
+    make_rb(targets.resolve_color, GL_RGBA8, 1);
+    make_fbo(targets.resolve_fbo, targets.resolve_color.get(), 0);
+    make_rb(targets.mask_color, GL_RGBA8, 1);
+    make_rb(targets.mask_depth, GL_DEPTH_COMPONENT32F, 1);
+    make_fbo(targets.mask_fbo, targets.mask_color.get(), targets.mask_depth.get());
+    gl::check_error("framebuffer setup");
+  }
+
+  void upload_contours(GpuMesh& g, const CameraSpec& camera) {
+    if (g.curvature.empty() && g.mesh.vertex_count() > 0) {
+      g.curvature = compute_curvature_tensors(g.mesh);
+    }
+    const auto n = std::size_t(g.mesh.vertex_count());
+    std::vector<float> data(2 * n);
+    const Vec3 ortho_to_eye = view_forward(camera) * -1.0;
+    const double scale = g.diagonal * g.diagonal;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 p{g.mesh.V(Eigen::Index(i), 0), g.mesh.V(Eigen::Index(i), 1),
+                   g.mesh.V(Eigen::Index(i), 2)};
+      const Vec3 to_eye = camera.ortho_height ? ortho_to_eye : normalized(camera.eye - p);
+      const RadialCurvature rc = radial_curvature(g.curvature[i], to_eye);
+      data[2 * i] = float(rc.kappa_r * g.diagonal);
+      data[2 * i + 1] = float(rc.dw_kappa_r * rc.sin_theta * scale);
+    }
+    glBindVertexArray(g.vao.get());
+    upload_floats(g.contour.get(), data, GL_STREAM_DRAW);
+    attribute(3, g.contour.get(), 2);
+  }
+
+  void upload_roi(GpuMesh& g, const VertexSelection* roi) {
+    glBindVertexArray(g.vao.get());
+    if (roi == nullptr) {
+      glDisableVertexAttribArray(2);
+      glVertexAttrib1f(2, 0.0f);
+      return;
+    }
+    std::vector<float> data(roi->size());
+    for (std::size_t i = 0; i < roi->size(); ++i) data[i] = (*roi)[i] != 0 ? 1.0f : 0.0f;
+    upload_floats(g.roi.get(), data, GL_STREAM_DRAW);
+    attribute(2, g.roi.get(), 1);
+  }
+
+  void set_common_uniforms(GLuint program, const RenderOptions& o, double near_z, double far_z) {
+    glUseProgram(program);
+    set_matrix(program, "view", o.camera.view_matrix());
+    set_matrix(program, "projection", o.camera.projection_matrix(near_z, far_z));
+    set_vec3(program, "eye_world", o.camera.eye);
+    set_vec3(program, "to_eye_ortho", view_forward(o.camera) * -1.0);
+    glUniform1i(glGetUniformLocation(program, "orthographic"), o.camera.ortho_height ? 1 : 0);
+  }
+
+  void set_shading_uniforms(const RenderOptions& o) {
+    const GLuint p = shade_program.get();
+    glUniform1i(glGetUniformLocation(p, "style"), int(o.style));
+    glUniform1i(glGetUniformLocation(p, "flat_shading"), o.flat_shading ? 1 : 0);
+    Vec3 light = o.light.direction;
+    if (!o.light.headlight) {
+      const Mat4 view = o.camera.view_matrix();
+      light = {view.at(0, 0) * light.x + view.at(0, 1) * light.y + view.at(0, 2) * light.z,
+               view.at(1, 0) * light.x + view.at(1, 1) * light.y + view.at(1, 2) * light.z,
+               view.at(2, 0) * light.x + view.at(2, 1) * light.y + view.at(2, 2) * light.z};
+    }
+    set_vec3(p, "light_eye", normalized(light));
+    glUniform1f(glGetUniformLocation(p, "ambient"), float(o.ambient));
+    glUniform1f(glGetUniformLocation(p, "diffuse"), float(o.diffuse));
+    glUniform1f(glGetUniformLocation(p, "albedo"), float(o.albedo_gray));
+    glUniform1f(glGetUniformLocation(p, "surface_gray"), float(o.contours.surface_gray));
+    glUniform1f(glGetUniformLocation(p, "half_width_px"), float(0.5 * o.contours.line_width_px));
+    glUniform1f(glGetUniformLocation(p, "threshold"), float(o.contours.threshold));
+    glUniform1i(glGetUniformLocation(p, "draw_suggestive"), o.contours.suggestive ? 1 : 0);
+    glUniform1i(glGetUniformLocation(p, "draw_occluding"), o.contours.occluding ? 1 : 0);
+  }
+
+  RenderResult render(GpuMesh& g, const RenderOptions& o, const VertexSelection* roi_vertices,
+                      const RoiSpec* screen_roi);
+};
+
+Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>()) {
+  impl_->context = create_offscreen_context(backend);
+  impl_->shade_program.reset(gl::build_program(kVertexShader, kShadeFragment));
+  impl_->mask_program.reset(gl::build_program(kVertexShader, kMaskFragment));
+  glGetIntegerv(GL_MAX_SAMPLES, &impl_->max_samples);
+  gl::check_error("renderer setup");
+}
+
+Renderer::~Renderer() {
+  if (impl_ && impl_->context) impl_->context->make_current();
+}
+
+GlBackend Renderer::backend() const {
+  return impl_->context->backend();
+}
+std::string Renderer::gl_renderer() const {
+  return impl_->context->renderer();
+}
+std::string Renderer::gl_version() const {
+  return impl_->context->version();
+}
+int Renderer::effective_samples(int requested) const {
+  return std::clamp(requested, 1, std::max(1, impl_->max_samples));
+}
+
+int Renderer::upload(const filter::Mesh& mesh) {
+  impl_->context->make_current();
+  auto g = std::make_unique<GpuMesh>();
+  g->mesh = mesh;
+  bounding_sphere(mesh.V, g->center, g->radius);
+  g->diagonal = 2.0 * g->radius;
+  g->vao.reset(gl::gen_vertex_array());
+  g->positions.reset(gl::gen_buffer());
+  g->normals.reset(gl::gen_buffer());
+  g->indices.reset(gl::gen_buffer());
+  g->roi.reset(gl::gen_buffer());
+  g->contour.reset(gl::gen_buffer());
+  glBindVertexArray(g->vao.get());
+  std::vector<float> positions(std::size_t(mesh.vertex_count()) * 3);
+  for (Eigen::Index i = 0; i < mesh.vertex_count(); ++i) {
+    for (int d = 0; d < 3; ++d)
+      positions[std::size_t(i) * 3 + std::size_t(d)] = float(mesh.V(i, d));
+  }
+  upload_floats(g->positions.get(), positions, GL_STATIC_DRAW);
+  attribute(0, g->positions.get(), 3);
+  upload_floats(g->normals.get(), smooth_normals(mesh), GL_STATIC_DRAW);
+  attribute(1, g->normals.get(), 3);
+  std::vector<GLuint> indices(std::size_t(mesh.face_count()) * 3);
+  for (Eigen::Index f = 0; f < mesh.face_count(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k);
+      if (v < 0 || v >= mesh.vertex_count()) {
+        throw InputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+                         " of " + std::to_string(mesh.vertex_count()));
+      }
+      indices[std::size_t(f) * 3 + std::size_t(k)] = GLuint(v);
+    }
+  }
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g->indices.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(GLuint)), indices.data(),
+               GL_STATIC_DRAW);
+  g->index_count = GLsizei(indices.size());
+  glDisableVertexAttribArray(2);
+  glDisableVertexAttribArray(3);
+  glBindVertexArray(0);
+  gl::check_error("mesh upload");
+  impl_->meshes.push_back(std::move(g));
+  return int(impl_->meshes.size()) - 1;
+}
+
+RenderResult Renderer::render(int mesh_handle, const RenderOptions& options,
+                              const VertexSelection* roi_vertices, const RoiSpec* screen_roi) {
+  if (mesh_handle < 0 || std::size_t(mesh_handle) >= impl_->meshes.size()) {
+    throw RunError("render: invalid mesh handle " + std::to_string(mesh_handle));
+  }
+  impl_->context->make_current();
+  return impl_->render(*impl_->meshes[std::size_t(mesh_handle)], options, roi_vertices, screen_roi);
+}
+
+RenderResult Renderer::render(const filter::Mesh& mesh, const RenderOptions& options,
+                              const VertexSelection* roi_vertices, const RoiSpec* screen_roi) {
+  const int handle = upload(mesh);
+  RenderResult result = render(handle, options, roi_vertices, screen_roi);
+  impl_->meshes.back().reset();  // the one-off mesh is not kept
+  return result;
+}
+
+RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
+                                    const VertexSelection* roi_vertices,
+                                    const RoiSpec* screen_roi) {
+  if (roi_vertices != nullptr && roi_vertices->size() != std::size_t(g.mesh.vertex_count())) {
+    throw RunError("render: ROI selection has " + std::to_string(roi_vertices->size()) +
+                   " entries for " + std::to_string(g.mesh.vertex_count()) + " vertices");
+  }
+  if (screen_roi != nullptr && !screen_roi->needs_camera()) {
+    throw RunError("render: screen_roi must be a circle or rect spec");
+  }
+  const int width = o.camera.width, height = o.camera.height;
+  const int samples = std::clamp(o.msaa_samples, 1, std::max(1, max_samples));
+  ensure_targets(width, height, samples);
+  RenderResult result;
+  choose_clip_planes(o.camera, g.center, g.radius, result.near_z, result.far_z);
+
+  glBindVertexArray(g.vao.get());
+  upload_roi(g, roi_vertices);
+  if (o.style == RenderStyle::contours) {
+    upload_contours(g, o.camera);
+  } else {
+    glDisableVertexAttribArray(3);
+    glVertexAttrib2f(3, 0.0f, 0.0f);
+  }
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
+  glViewport(0, 0, width, height);
+
+  // Shaded image, multisampled, resolved into a single-sample buffer.
+  const auto background = float(std::clamp(o.background_gray, 0.0, 1.0));
+  glBindFramebuffer(GL_FRAMEBUFFER, targets.ms_fbo.get());
+  if (samples > 1)
+    glEnable(GL_MULTISAMPLE);
+  else
+    glDisable(GL_MULTISAMPLE);
+  glClearColor(background, background, background, 1.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  set_common_uniforms(shade_program.get(), o, result.near_z, result.far_z);
+  set_shading_uniforms(o);
+  glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
+  glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+
+  // Coverage + ROI + depth at pixel centres.
+  glBindFramebuffer(GL_FRAMEBUFFER, targets.mask_fbo.get());
+  glDisable(GL_MULTISAMPLE);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  set_common_uniforms(mask_program.get(), o, result.near_z, result.far_z);
+  glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+  gl::check_error("render");
+
+  const auto pixel_count = std::size_t(width) * std::size_t(height);
+  std::vector<std::uint8_t> rgba(pixel_count * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.resolve_fbo.get());
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  result.color = Image(width, height, 3);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
+    std::uint8_t* dst = result.color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
+    for (int x = 0; x < width; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
+  }
+
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.mask_fbo.get());
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  const bool want_roi = roi_vertices != nullptr || screen_roi != nullptr;
+  result.coverage = Image(width, height, 1);
+  if (want_roi) result.roi_mask = Image(width, height, 1);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
+    for (int x = 0; x < width; ++x) {
+      const bool covered = src[4 * x + 1] > 127;
+      result.coverage.at(x, y) = covered ? 255 : 0;
+      result.covered_pixels += covered ? 1 : 0;
+      if (!want_roi || !covered) continue;
+      bool in_roi = false;
+      if (roi_vertices != nullptr) {
+        in_roi = src[4 * x] > 127;
+      } else if (screen_roi->kind == RoiKind::circle) {
+        const double du = x + 0.5 - screen_roi->u0, dv = y + 0.5 - screen_roi->v0;
+        in_roi = du * du + dv * dv <= screen_roi->radius * screen_roi->radius;
+      } else {
+        in_roi = x + 0.5 >= screen_roi->u0 && x + 0.5 <= screen_roi->u1 &&
+                 y + 0.5 >= screen_roi->v0 && y + 0.5 <= screen_roi->v1;
+      }
+      result.roi_mask.at(x, y) = in_roi ? 255 : 0;
+      result.roi_pixels += in_roi ? 1 : 0;
+    }
+  }
+  if (result.covered_pixels == 0) throw InputError("the camera sees nothing of the mesh");
+
+  if (o.keep_depth) {
+    std::vector<float> depth(pixel_count);
+    glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    result.view_depth.assign(pixel_count, std::numeric_limits<float>::infinity());
+    const double n = result.near_z, f = result.far_z;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        const float z = depth[std::size_t(height - 1 - y) * std::size_t(width) + std::size_t(x)];
+        if (z >= 1.0f) continue;
+        const double ndc = 2.0 * double(z) - 1.0;
+        const double eye_depth = o.camera.ortho_height ? 0.5 * (ndc * (f - n) + (f + n))
+                                                       : 2.0 * f * n / ((f + n) - ndc * (f - n));
+        result.view_depth[std::size_t(y) * std::size_t(width) + std::size_t(x)] = float(eye_depth);
+      }
+    }
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindVertexArray(0);
+  return result;
+}
+
+}  // namespace persuade::stimulus

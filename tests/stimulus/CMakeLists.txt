@@ -1,0 +1,7 @@
+add_library(persuade_stimulus_test_meshes STATIC procedural_meshes.cpp render_test_support.cpp)
+target_link_libraries(persuade_stimulus_test_meshes PUBLIC persuade::stimulus persuade_warnings)
+
+persuade_test(stimulus_render_tests
+  SOURCES renderer_test.cpp
+  LIBS persuade::stimulus persuade_stimulus_test_meshes
+  LABELS stimulus)

@@ -1,0 +1,280 @@
+// Renderer behaviour: Lambertian shading against n.l, flat faces, ROI masks
+// against analytic footprints, alignment of image sets, determinism, errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include "persuade/core/error.hpp"
+#include "persuade/stimulus/image.hpp"
+#include "persuade/stimulus/renderer.hpp"
+#include "procedural_meshes.hpp"
+#include "render_test_support.hpp"
+#include "test_support.hpp"
+
+namespace persuade::stimulus {
+namespace {
+
+using persuade::testing::hit_sphere;
+using persuade::testing::make_cube;
+using persuade::testing::make_sphere;
+using persuade::testing::make_torus;
+using persuade::testing::shared_renderer;
+
+CameraSpec front_camera(int width, int height) {
+  return CameraSpec::parse("eye=0,0,4;target=0,0,0;up=0,1,0;fov=40;size=" + std::to_string(width) +
+                           "x" + std::to_string(height));
+}
+
+/// Distance from (x, y) to the nearest pixel where `image` differs from
+/// `value` at channel 0, searched up to `limit` pixels; limit + 1 if none.
+int distance_to_other(const Image& image, int x, int y, std::uint8_t value, int limit) {
+  for (int r = 1; r <= limit; ++r) {
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= image.width || yy >= image.height) continue;
+        if (image.at(xx, yy) != value) return r;
+      }
+    }
+  }
+  return limit + 1;
+}
+
+TEST(LambertRendering, SphereBrightnessFollowsNDotLWithinTwoLsb) {
+  RenderOptions options;
+  options.camera = front_camera(320, 256);
+  options.msaa_samples = 1;
+  options.light.headlight = true;
+  options.light.direction = normalized(Vec3{0.5, 0.6, 1.0});
+  const auto mesh = make_sphere(1.0, 5);
+  const RenderResult result = shared_renderer().render(mesh, options);
+  const Vec3 light_world = options.light.direction;  // view basis is the world basis here
+  int checked = 0, worst = 0;
+  for (int y = 0; y < 256; ++y) {
+    for (int x = 0; x < 320; ++x) {
+      const auto hit = hit_sphere(options.camera, x, y, {0, 0, 0}, 1.0);
+      if (!hit || distance_to_other(result.coverage, x, y, 255, 3) <= 3) continue;
+      const double n_dot_l = std::max(0.0, dot(normalized(*hit), light_world));
+      const double expected = 255.0 * std::min(1.0, 0.1 + 0.9 * n_dot_l);
+      worst = std::max(worst, int(std::lround(std::abs(result.color.at(x, y) - expected))));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20000);
+  // 5 subdivisions: interpolated normals are within ~0.2 degrees of the true ones.
+  EXPECT_LE(worst, 2);
+}
+
+TEST(LambertRendering, FlatShadedCubeShowsThreeFaceIntensities) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=3,2.5,4;target=0,0,0;up=0,1,0;fov=40;size=200x160");
+  options.msaa_samples = 1;
+  options.flat_shading = true;
+  options.light.headlight = false;
+  options.light.direction = normalized(Vec3{0.3, 0.9, 0.5});
+  options.ambient = 0.05;
+  options.diffuse = 0.95;
+  const RenderResult result = shared_renderer().render(make_cube(1.0), options);
+  std::set<int> values;
+  for (int y = 0; y < 160; ++y) {
+    for (int x = 0; x < 200; ++x) {
+      if (distance_to_other(result.coverage, x, y, 255, 2) <= 2) continue;
+      values.insert(result.color.at(x, y));
+    }
+  }
+  // Faces +x, +y, +z with n.l = 0.3, 0.9, 0.5 (each divided by |l| = 1).
+  std::set<int> expected;
+  const double l_norm = norm(Vec3{0.3, 0.9, 0.5});
+  for (double c : {0.3, 0.9, 0.5})
+    expected.insert(int(std::lround(255 * (0.05 + 0.95 * c / l_norm))));
+  ASSERT_EQ(expected.size(), 3u);
+  std::set<int> rounded;
+  for (int v : values) {
+    bool matched = false;
+    for (int e : expected) {
+      if (std::abs(v - e) <= 1) {
+        rounded.insert(e);
+        matched = true;
+      }
+    }
+    EXPECT_TRUE(matched) << "unexpected face intensity " << v;
+  }
+  EXPECT_EQ(rounded, expected);
+}
+
+TEST(RoiMask, SphereRoiMatchesProjectedCapWithinTwoPixels) {
+  RenderOptions options;
+  options.camera = front_camera(400, 320);
+  const auto mesh = make_sphere(1.0, 6);
+  const RoiSpec roi = RoiSpec::parse("sphere:0.3,0.2,0.93,0.35");
+  const VertexSelection selection = select_vertices(mesh, roi);
+  const RenderResult result = shared_renderer().render(mesh, options, &selection);
+  ASSERT_FALSE(result.roi_mask.empty());
+  Image expected(400, 320, 1);
+  std::int64_t expected_count = 0;
+  for (int y = 0; y < 320; ++y) {
+    for (int x = 0; x < 400; ++x) {
+      const auto hit = hit_sphere(options.camera, x, y, {0, 0, 0}, 1.0);
+      const bool inside = hit && norm(*hit - roi.center) <= roi.radius;
+      expected.at(x, y) = inside ? 255 : 0;
+      expected_count += inside ? 1 : 0;
+    }
+  }
+  int worst = 0;
+  for (int y = 0; y < 320; ++y) {
+    for (int x = 0; x < 400; ++x) {
+      if (result.roi_mask.at(x, y) == expected.at(x, y)) continue;
+      worst = std::max(worst, distance_to_other(expected, x, y, expected.at(x, y), 10));
+    }
+  }
+  EXPECT_GT(expected_count, 3000);
+  EXPECT_NEAR(double(result.roi_pixels), double(expected_count), 0.05 * expected_count);
+  EXPECT_LE(worst, 2) << "mask pixel farther than 2 px from the analytic cap boundary";
+}
+
+TEST(RoiMask, ScreenCircleMasksOnlyCoveredPixels) {
+  RenderOptions options;
+  options.camera = front_camera(200, 160);
+  const RoiSpec circle = RoiSpec::parse("circle:100,80,30");
+  const RenderResult result =
+      shared_renderer().render(make_sphere(1.0, 4), options, nullptr, &circle);
+  EXPECT_NEAR(double(result.roi_pixels), 3.14159265 * 30 * 30, 60);
+  const RoiSpec off_mesh = RoiSpec::parse("circle:5,5,4");
+  const RenderResult empty =
+      shared_renderer().render(make_sphere(1.0, 4), options, nullptr, &off_mesh);
+  EXPECT_EQ(empty.roi_pixels, 0);
+}
+
+TEST(ImageSets, FilteredMeshLinesUpWithOriginalOutsideTheChangedRegion) {
+  RenderOptions options;
+  options.camera = front_camera(256, 200);
+  options.camera.near_plane = 2.0;  // one set of planes for the whole set
+  options.camera.far_plane = 6.0;
+  const auto original = make_sphere(1.0, 5);
+  auto filtered = original;
+  const Vec3 bump{0.0, 0.0, 1.0};
+  for (Eigen::Index i = 0; i < filtered.vertex_count(); ++i) {
+    const Vec3 p{filtered.V(i, 0), filtered.V(i, 1), filtered.V(i, 2)};
+    const double d = norm(p - bump);
+    if (d < 0.3) filtered.V.row(i) *= 1.0 + 0.05 * (1 - d / 0.3);
+  }
+  const RenderResult a = shared_renderer().render(original, options);
+  const RenderResult b = shared_renderer().render(filtered, options);
+  // The bump covers |p - (0,0,1)| < 0.3; its image lies within ~50 px of the centre.
+  int differing_far = 0, differing_near = 0;
+  for (int y = 0; y < 200; ++y) {
+    for (int x = 0; x < 256; ++x) {
+      const bool differ = a.color.at(x, y) != b.color.at(x, y);
+      const double r = std::hypot(x + 0.5 - 128, y + 0.5 - 100);
+      (r > 50 ? differing_far : differing_near) += differ ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(differing_far, 0);
+  EXPECT_GT(differing_near, 100);
+  EXPECT_EQ(a.coverage.pixels, b.coverage.pixels);
+}
+
+TEST(Determinism, SameInputGivesIdenticalBytes) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=2,1.5,3;target=0,0,0;up=0,1,0;fov=35;size=160x120");
+  const auto torus = make_torus(1.0, 0.35, 96, 48);
+  const RenderResult a = shared_renderer().render(torus, options);
+  const RenderResult b = shared_renderer().render(torus, options);
+  EXPECT_EQ(a.color.pixels, b.color.pixels);
+}
+
+TEST(Projection, CameraSpecProjectLandsOnRenderedVertexDepth) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=0.5,0.7,3.5;target=0,0,0;up=0,1,0;fov=45;size=300x200");
+  options.keep_depth = true;
+  options.msaa_samples = 1;
+  const auto mesh = make_sphere(1.0, 5);
+  const RenderResult result = shared_renderer().render(mesh, options);
+  const Vec3 forward = normalized(options.camera.target - options.camera.eye);
+  int checked = 0;
+  for (Eigen::Index i = 0; i < mesh.vertex_count(); i += 37) {
+    const Vec3 p{mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)};
+    const Vec3 to_eye = normalized(options.camera.eye - p);
+    if (dot(p, to_eye) < 0.3) continue;  // clearly visible vertices only
+    const ProjectedPoint q = options.camera.project(p);
+    const int x = int(std::floor(q.u)), y = int(std::floor(q.v));
+    ASSERT_EQ(result.coverage.at(x, y), 255) << "vertex " << i << " projects off the mesh";
+    // The pixel centre sees the sphere within the faceting error (~2e-4).
+    const auto hit = hit_sphere(options.camera, x, y, {0, 0, 0}, 1.0);
+    ASSERT_TRUE(hit.has_value());
+    const double expected = dot(*hit - options.camera.eye, forward);
+    const float depth = result.view_depth[std::size_t(y) * 300 + std::size_t(x)];
+    EXPECT_NEAR(depth, expected, 2e-3) << "vertex " << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+}
+
+TEST(RenderErrors, CameraLookingAwaySeesNothing) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=0,0,4;target=0,0,8;up=0,1,0;fov=40;size=64x64");
+  try {
+    shared_renderer().render(make_sphere(1.0, 2), options);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "the camera sees nothing: the mesh is behind the camera");
+  }
+  options.camera = CameraSpec::parse("eye=0,0,4;target=10,0,4.2;up=0,1,0;fov=20;size=64x64");
+  try {
+    shared_renderer().render(make_sphere(1.0, 2), options);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "the camera sees nothing of the mesh");
+  }
+}
+
+TEST(Backends, GlfwWithoutDisplayFailsWithOneLineMessage) {
+  const char* saved = std::getenv("DISPLAY");
+  const std::string display = saved != nullptr ? saved : "";
+  unsetenv("DISPLAY");
+  try {
+    Renderer renderer(GlBackend::glfw);
+    FAIL() << "expected RunError";
+  } catch (const RunError& e) {
+    EXPECT_STREQ(e.what(),
+                 "glfw backend: no X display (DISPLAY is not set); use --backend egl or run under "
+                 "xvfb-run");
+  }
+  if (saved != nullptr) setenv("DISPLAY", display.c_str(), 1);
+}
+
+TEST(Backends, GlfwAndEglImagesAgreeWithinOneLsb) {
+  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no X display (run under xvfb-run)";
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=2,1.5,3;target=0,0,0;up=0,1,0;fov=35;size=160x120");
+  const auto torus = make_torus(1.0, 0.35, 96, 48);
+  Renderer glfw_renderer(GlBackend::glfw);
+  const RenderResult a = glfw_renderer.render(torus, options);
+  const RenderResult b = shared_renderer().render(torus, options);
+  int worst = 0;
+  for (std::size_t i = 0; i < a.color.pixels.size(); ++i) {
+    worst = std::max(worst, std::abs(int(a.color.pixels[i]) - int(b.color.pixels[i])));
+  }
+  EXPECT_LE(worst, 1);
+}
+
+TEST(GoldenImages, TorusLambertMatchesGoldenWithinOneLsb) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=2,1.5,3;target=0,0,0;up=0,1,0;fov=35;size=96x72");
+  const RenderResult result = shared_renderer().render(make_torus(1.0, 0.35, 96, 48), options);
+  const auto golden_path = persuade::testing::test_data_dir() / "stimulus" / "torus_lambert.png";
+  if (std::getenv("PERSUADE_UPDATE_GOLDEN") != nullptr) write_png(golden_path, result.color);
+  const Image golden = read_png(golden_path, 3);
+  ASSERT_EQ(golden.width, 96);
+  ASSERT_EQ(golden.height, 72);
+  int worst = 0;
+  for (std::size_t i = 0; i < golden.pixels.size(); ++i) {
+    worst = std::max(worst, std::abs(int(golden.pixels[i]) - int(result.color.pixels[i])));
+  }
+  EXPECT_LE(worst, 1);
+}
+
+}  // namespace
+}  // namespace persuade::stimulus
