@@ -5,3 +5,8 @@ persuade_test(stimulus_render_tests
   SOURCES renderer_test.cpp
   LIBS persuade::stimulus persuade_stimulus_test_meshes
   LABELS stimulus)
+
+persuade_test(stimulus_contour_tests
+  SOURCES contours_test.cpp
+  LIBS persuade::stimulus persuade_stimulus_test_meshes
+  LABELS stimulus)
