@@ -5,6 +5,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glfw3 3.3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(OpenMP)
+find_package(X11 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 persuade_module(stimulus
@@ -15,10 +16,11 @@ persuade_module(stimulus
     src/gl_context_egl.cpp
     src/glfw_window.cpp
     src/image.cpp
+    src/presenter.cpp
     src/renderer.cpp
     src/roi_selection.cpp
   PUBLIC_DEPS persuade::core Eigen3::Eigen
-  PRIVATE_DEPS OpenGL::OpenGL OpenGL::EGL glfw opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE_DEPS OpenGL::OpenGL OpenGL::EGL glfw X11::X11 opencv_core opencv_imgproc opencv_imgcodecs)
 if(TARGET persuade_filter)
   target_link_libraries(persuade_stimulus PUBLIC persuade::filter)
 else()

@@ -1,5 +1,6 @@
 #include "glfw_window.hpp"
 
+#define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
 #include <cstdlib>

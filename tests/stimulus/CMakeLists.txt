@@ -10,3 +10,9 @@ persuade_test(stimulus_contour_tests
   SOURCES contours_test.cpp
   LIBS persuade::stimulus persuade_stimulus_test_meshes
   LABELS stimulus)
+
+find_package(X11 REQUIRED)
+persuade_test(stimulus_presenter_tests
+  SOURCES presenter_test.cpp x_display.cpp
+  LIBS persuade::stimulus X11::X11 X11::Xtst
+  LABELS stimulus window)

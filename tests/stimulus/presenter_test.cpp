@@ -1,0 +1,203 @@
+// Presenter under X (Xvfb in CI) driven by real X input events (XTest).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "persuade/core/clock.hpp"
+#include "persuade/core/error.hpp"
+#include "persuade/stimulus/presenter.hpp"
+#include "test_support.hpp"
+#include "x_display.hpp"
+
+namespace persuade::stimulus {
+namespace {
+
+using persuade::testing::ensure_x_display;
+using persuade::testing::x_click;
+using persuade::testing::x_move_pointer;
+using persuade::testing::x_press_key;
+
+/// Records events; clicks (mouse or space bar) a few frames after every
+/// fixation onset, like a subject would; optionally injects a stall.
+class ScriptedSubject final : public PresenterSink {
+ public:
+  std::vector<PresenterEvent> events;
+  Presenter* presenter = nullptr;
+  int frames_until_click = -1;
+  int clicks_done = 0;
+  int stall_at_stimulus_frame = -1;
+  TimeUs stall_us = 0;
+  std::int64_t stall_frame = -1;  // frame drawn with the stall
+  int stimulus_frames_seen = 0;
+
+  void on_event(const PresenterEvent& e) override {
+    events.push_back(e);
+    if (e.kind == PresenterEventKind::fixation_onset) frames_until_click = 3;
+  }
+  void on_frame(const FrameRecord& f) override {
+    if (frames_until_click > 0 && --frames_until_click == 0) {
+      if (clicks_done++ % 2 == 0) {
+        x_move_pointer(400 + 10 * clicks_done, 300);
+        x_click(1);
+      } else {
+        x_press_key("space");
+      }
+    }
+    if (f.screen == Screen::stimulus && ++stimulus_frames_seen == stall_at_stimulus_frame) {
+      presenter->inject_stall_us(stall_us);
+      stall_frame = f.frame + 1;
+    }
+  }
+};
+
+PresenterConfig test_config() {
+  PresenterConfig config;
+  config.fullscreen = false;
+  config.width_px = 640;
+  config.height_px = 512;
+  config.virtual_photodiode = true;
+  config.allow_vsync = false;
+  config.fallback_refresh_hz = 60;
+  return config;
+}
+
+Image gradient_image(int w, int h) {
+  Image image(w, h, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) image.at(x, y, c) = std::uint8_t((x + y + 40 * c) & 255);
+  return image;
+}
+
+TEST(DroppedFrames, IntervalRuleCountsRoundedMissedFrames) {
+  const double period = 1e6 / 60;
+  EXPECT_EQ(dropped_frames_for_interval(period, period), 0);
+  EXPECT_EQ(dropped_frames_for_interval(1.49 * period, period), 0);
+  EXPECT_EQ(dropped_frames_for_interval(1.51 * period, period), 1);
+  EXPECT_EQ(dropped_frames_for_interval(2.0 * period, period), 1);
+  EXPECT_EQ(dropped_frames_for_interval(4.0 * period, period), 3);
+  EXPECT_EQ(dropped_frames_for_interval(4.4 * period, period), 3);
+}
+
+TEST(Presenter, ThreeTrialsWithSyntheticClicksAndVirtualPhotodiode) {
+  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  SteadyClock clock;
+  ScriptedSubject subject;
+  persuade::testing::TempDir dir;
+  PresenterConfig config = test_config();
+  config.frames_log = dir / "frames.tsv";
+  std::vector<TrialResult> results;
+  std::vector<FrameRecord> frames;
+  PresenterTiming timing;
+  {
+    Presenter presenter(config, clock, &subject);
+    subject.presenter = &presenter;
+    timing = presenter.timing();
+    const Image image = gradient_image(320, 256);
+    for (int i = 0; i < 3; ++i) {
+      Trial trial;
+      trial.index = i;
+      trial.image = &image;
+      trial.label = "gradient.png";
+      trial.duration_s = 0.5;
+      trial.blank_s = 0.2;
+      results.push_back(presenter.run_trial(trial));
+    }
+    frames = presenter.frames();
+  }
+  EXPECT_FALSE(timing.vsync);  // Xvfb offers no swap control
+  EXPECT_NEAR(timing.period_us, 1e6 / 60, 1);
+  for (int i = 0; i < 3; ++i) {
+    const TrialResult& r = results[std::size_t(i)];
+    EXPECT_FALSE(r.aborted);
+    EXPECT_GT(r.click_us, r.fixation_onset_us);
+    EXPECT_GT(r.stimulus_onset_us, r.click_us);
+    // 0.5 s = 30 frame periods at 60 Hz: the offset flip is the 30th period
+    // after the onset flip (late frames are dropped, not extending the trial).
+    const double shown_periods =
+        double(r.stimulus_offset_us - r.stimulus_onset_us) / timing.period_us;
+    if (r.dropped_frames == 0) {
+      EXPECT_EQ(r.stimulus_frames, 30);
+      EXPECT_NEAR(shown_periods, 30.0, 0.2);
+    } else {
+      EXPECT_NEAR(shown_periods, 30.0, 1.0 + r.dropped_frames);
+    }
+  }
+  // Events in protocol order per trial; clicks by mouse and by key.
+  std::vector<std::string> kinds;
+  for (const auto& e : subject.events) {
+    if (e.kind != PresenterEventKind::frames_dropped)
+      kinds.push_back(e.to_message().text.substr(0, e.to_message().text.find(' ')));
+  }
+  const std::vector<std::string> one = {"fixation_onset", "click", "stimulus_onset",
+                                        "stimulus_offset"};
+  std::vector<std::string> expected;
+  for (int i = 0; i < 3; ++i) expected.insert(expected.end(), one.begin(), one.end());
+  EXPECT_EQ(kinds, expected);
+  int mouse = 0, key = 0;
+  for (const auto& e : subject.events) {
+    if (e.kind != PresenterEventKind::click) continue;
+    mouse += e.detail == "button=left" ? 1 : 0;
+    key += e.detail.rfind("key=", 0) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(mouse, 2);
+  EXPECT_EQ(key, 1);
+  // Virtual photodiode: every flip shows its own frame number.
+  ASSERT_GT(frames.size(), 100u);
+  int mismatches = 0;
+  for (const auto& f : frames) mismatches += f.photodiode_code == f.frame ? 0 : 1;
+  EXPECT_EQ(mismatches, 0) << "of " << frames.size() << " frames";
+  // Frames log: header + one line per flip.
+  const std::string log = persuade::testing::read_text(dir / "frames.tsv");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), std::ptrdiff_t(frames.size()) + 1);
+}
+
+TEST(Presenter, InjectedFiftyMillisecondStallIsThreeDroppedFramesAt60Hz) {
+  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  SteadyClock clock;
+  ScriptedSubject subject;
+  subject.stall_at_stimulus_frame = 10;
+  subject.stall_us = 50000;
+  Presenter presenter(test_config(), clock, &subject);
+  subject.presenter = &presenter;
+  const Image image = gradient_image(64, 64);
+  Trial trial;
+  trial.image = &image;
+  trial.duration_s = 0.4;
+  trial.blank_s = 0.1;
+  const TrialResult result = presenter.run_trial(trial);
+  ASSERT_GE(subject.stall_frame, 0);
+  const FrameRecord& after = presenter.frames()[std::size_t(subject.stall_frame)];
+  // The stall ends just after the third missed deadline (3 x 16.67 ms = 50 ms
+  // after the previous flip plus drawing time), so the frame goes out on the
+  // fourth: interval 66.7 ms -> round(4.0) - 1 = 3 dropped.
+  EXPECT_EQ(after.dropped_before, 3);
+  EXPECT_NEAR(double(after.interval_us), 4e6 / 60, 0.5e6 / 60);  // within half a period
+  int sum = 0;
+  for (const auto& f : presenter.frames()) sum += f.trial == 0 ? f.dropped_before : 0;
+  EXPECT_EQ(result.dropped_frames, sum);
+  EXPECT_GE(result.dropped_frames, 3);
+  EXPECT_EQ(presenter.total_dropped_frames(), sum);
+}
+
+TEST(Presenter, CalibrationTargetWaitsForClickAtCursor) {
+  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  SteadyClock clock;
+  ScriptedSubject subject;
+  Presenter presenter(test_config(), clock, &subject);
+  presenter.set_cursor_visible(true);
+  presenter.show_target(100, 200);
+  EXPECT_FALSE(presenter.wait_for_click(0.1).has_value());  // nobody clicked: timeout
+  x_move_pointer(103, 198);
+  x_click(1);
+  const auto click = presenter.wait_for_click(2.0);
+  ASSERT_TRUE(click.has_value());
+  EXPECT_NEAR(click->x_px, 103, 0.5);
+  EXPECT_NEAR(click->y_px, 198, 0.5);
+  ASSERT_FALSE(subject.events.empty());
+  EXPECT_EQ(subject.events.front().kind, PresenterEventKind::target_onset);
+  EXPECT_EQ(subject.events.front().x_px, 100);
+}
+
+}  // namespace
+}  // namespace persuade::stimulus

@@ -1,0 +1,15 @@
+#pragma once
+// Window tests need an X display: use $DISPLAY, or start a private Xvfb
+// (1280x1024x24) for the test binary when none is set.
+namespace persuade::testing {
+
+/// Ensures DISPLAY names a working X server; returns false (and the test
+/// should skip) when none can be started.
+bool ensure_x_display();
+
+/// Real X input through XTest on the current display.
+void x_move_pointer(int x, int y);
+void x_click(int button = 1);
+void x_press_key(const char* keysym_name);
+
+}  // namespace persuade::testing
