@@ -1,0 +1,34 @@
+#pragma once
+// Per-face and per-vertex normals and areas.
+//
+// Thread safety: pure functions; call them from any thread.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "persuade/filter/mesh.hpp"
+
+namespace persuade::filter {
+
+/// #rows by 3 row-major double matrix (normals, vectors per vertex or face).
+using RowVectors3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// Unit face normals, right-handed in the corner order (counter-clockwise
+/// seen from the normal's side).
+///   V  #V by 3 positions, F  #F by 3 indices
+///   returns  #F by 3; a zero-area face gets (0, 0, 0)
+RowVectors3 face_normals(const Vertices& V, const Faces& F);
+
+/// Face areas.
+///   returns  #F, in squared length units of V
+Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);
+
+/// Unit vertex normals: the area-weighted sum of the normals of the faces
+/// around each vertex (the sum of the faces' cross products), normalised.
+///   returns  #V by 3; an isolated vertex, or one whose faces cancel, gets
+///            (0, 0, 0)
+RowVectors3 vertex_normals(const Vertices& V, const Faces& F);
+inline RowVectors3 vertex_normals(const Mesh& mesh) {
+  return vertex_normals(mesh.V, mesh.F);
+}
+
+}  // namespace persuade::filter

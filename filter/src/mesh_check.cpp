@@ -1,0 +1,74 @@
+#include "persuade/filter/mesh_check.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "persuade/core/error.hpp"
+
+namespace persuade::filter {
+
+void validate_mesh(const Mesh& mesh, const std::string& source) {
+  const auto fail = [&](const std::string& message) {
+    throw InputError(SourceLocation{source, std::nullopt, std::nullopt}, message);
+  };
+  if (mesh.vertex_count() == 0) fail("the mesh has no vertices");
+  if (mesh.face_count() == 0) fail("the mesh has no faces");
+  for (Eigen::Index v = 0; v < mesh.vertex_count(); ++v) {
+    if (!mesh.V.row(v).allFinite())
+      fail("vertex " + std::to_string(v) + " has a non-finite coordinate");
+  }
+  const auto nv = mesh.vertex_count();
+  for (Eigen::Index f = 0; f < mesh.face_count(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int index = mesh.F(f, k);
+      if (index < 0 || index >= nv)
+        fail("face " + std::to_string(f) + " has vertex index " + std::to_string(index) +
+             " out of range (the mesh has " + std::to_string(nv) + " vertices)");
+    }
+    if (mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) ||
+        mesh.F(f, 0) == mesh.F(f, 2))
+      fail("face " + std::to_string(f) + " repeats a vertex index");
+  }
+}
+
+double bounding_box_diagonal(const Vertices& V) {
+  if (V.rows() == 0) return 0.0;
+  return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+MeshDiagnostics diagnose_mesh(const Mesh& mesh) {
+  MeshDiagnostics d;
+  d.vertices = mesh.vertex_count();
+  d.faces = mesh.face_count();
+  const double diagonal = bounding_box_diagonal(mesh.V);
+  const double area_floor = 1e-14 * diagonal * diagonal;
+  std::vector<char> used(static_cast<std::size_t>(mesh.vertex_count()), 0);
+  std::vector<std::uint64_t> edges;
+  edges.reserve(static_cast<std::size_t>(mesh.face_count()) * 3);
+  for (Eigen::Index f = 0; f < mesh.face_count(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0));
+    const Eigen::Vector3d b = mesh.V.row(mesh.F(f, 1));
+    const Eigen::Vector3d c = mesh.V.row(mesh.F(f, 2));
+    if (0.5 * (b - a).cross(c - a).norm() <= area_floor) ++d.zero_area_faces;
+    for (int k = 0; k < 3; ++k) {
+      const auto i = static_cast<std::uint32_t>(mesh.F(f, k));
+      const auto j = static_cast<std::uint32_t>(mesh.F(f, (k + 1) % 3));
+      used[i] = 1;
+      edges.push_back((std::uint64_t{std::min(i, j)} << 32) | std::max(i, j));
+    }
+  }
+  d.isolated_vertices = std::count(used.begin(), used.end(), 0);
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1) ++d.boundary_edges;
+    if (j - i >= 3) ++d.non_manifold_edges;
+    i = j;
+  }
+  return d;
+}
+
+}  // namespace persuade::filter
