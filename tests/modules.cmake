@@ -2,3 +2,5 @@
 add_subdirectory(core)
 add_subdirectory(app)
 add_subdirectory(protocols)
+add_subdirectory(stimulus)
+add_subdirectory(filter_core)
