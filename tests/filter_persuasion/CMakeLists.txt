@@ -1,0 +1,5 @@
+persuade_test(filter_persuasion_tests
+  SOURCES
+    curvature_change_test.cpp
+  LIBS persuade::filter
+  LABELS filter)
