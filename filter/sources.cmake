@@ -1,2 +1,4 @@
 # Sources of persuade::filter, one per line (merged by union across branches).
 list(APPEND FILTER_SOURCES src/curvature_change.cpp)
+list(APPEND FILTER_SOURCES src/roi.cpp)
+list(APPEND FILTER_SOURCES src/distance_field.cpp)

@@ -1,5 +1,7 @@
 persuade_test(filter_persuasion_tests
   SOURCES
     curvature_change_test.cpp
+    distance_field_test.cpp
+    roi_test.cpp
   LIBS persuade::filter
   LABELS filter)

@@ -1,0 +1,74 @@
+#pragma once
+// Geodesic distance field of regions of interest (paper §5.2).
+//
+// d_b(v) is the geodesic distance over the surface from the region's
+// boundary to v. The boundary runs through the triangles that have corners
+// both inside and outside; inside each such triangle it is the segment
+// between the two edge crossings (placed by the selection's implicit level,
+// half way when unknown). Distances propagate by a Dijkstra ordering with
+// fast-marching triangle updates (the characteristic may cross a triangle,
+// not only follow edges), separately inside and outside the region.
+//
+//   r        = the largest inside distance (the region's radius)
+//   dist(v)  = r − d_b(v) inside, r + d_b(v) outside
+// Outside, propagation stops at d_b = 2r (dist = 3r): farther vertices get
+// dist = +inf. With several regions each vertex takes the nearest one (the
+// smallest signed boundary distance, negative inside) and that region's r.
+// An inside vertex the boundary cannot reach (a component lying wholly in
+// the region) gets dist = 0.
+//
+// Thread safety: a GeodesicDistanceSolver is immutable after construction;
+// distance_field() may run concurrently.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "persuade/filter/mesh.hpp"
+#include "persuade/filter/roi.hpp"
+
+namespace persuade::filter {
+
+struct DistanceField {
+  Eigen::VectorXd dist;               ///< #V, mesh units; +inf beyond 3r
+  Eigen::VectorXd radius;             ///< #V, r of the vertex's region (0 beyond the band)
+  Eigen::VectorXi region;             ///< #V, index of the region, −1 beyond the band
+  std::vector<double> region_radius;  ///< r of each region, mesh units
+
+  /// #{v : dist(v) < 3 r(v)}: the vertices the persuasion filter may move.
+  std::int64_t involved_count() const;
+  /// Vertex indices with dist(v) < 3 r(v), ascending.
+  std::vector<int> involved_vertices() const;
+};
+
+class GeodesicDistanceSolver {
+ public:
+  /// Builds the vertex-to-face adjacency. O(#F).
+  ///   mesh.V  #V by 3, mesh.F  #F by 3
+  explicit GeodesicDistanceSolver(const Mesh& mesh);
+
+  /// Signed boundary distance of one region: −d_b inside, +d_b outside,
+  /// +inf outside beyond `outside_limit_in_radii` times the region's r (the
+  /// largest inside distance, so r = −min). Mesh units.
+  Eigen::VectorXd signed_boundary_distance(const RoiSelection& region,
+                                           double outside_limit_in_radii = 2.0) const;
+
+  /// The combined field of the regions (see above). `labels` names each
+  /// region in errors (e.g. its spec); may be empty. Throws InputError
+  /// "<source_name>: ROI '<label>' selects no vertex" / "... covers the
+  /// whole mesh".
+  DistanceField distance_field(const std::vector<RoiSelection>& regions,
+                               const std::vector<std::string>& labels = {},
+                               const std::string& source_name = "mesh") const;
+
+ private:
+  const Mesh& mesh_;
+  std::vector<int> face_offsets_;  // #V + 1
+  std::vector<int> vertex_faces_;
+};
+
+/// One call: GeodesicDistanceSolver(mesh).distance_field(regions).
+DistanceField compute_distance_field(const Mesh& mesh, const std::vector<RoiSelection>& regions);
+
+}  // namespace persuade::filter

@@ -1,0 +1,204 @@
+#include "persuade/filter/distance_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "persuade/core/error.hpp"
+
+namespace persuade::filter {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+using Point = Eigen::Vector3d;
+
+double distance_to_segment(const Point& p, const Point& a, const Point& b) {
+  const Point ab = b - a;
+  const double length2 = ab.squaredNorm();
+  const double t = length2 > 0 ? std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// Fast-marching update of c from the segment a-b, distances known at a and b
+// and interpolated linearly between them: the minimum over s ∈ (0, 1) of
+// T_a + s (T_b − T_a) + |a + s (b − a) − c|, or +inf when it lies at an end
+// (the edge updates cover the ends).
+double triangle_update(const Point& a, double ta, const Point& b, double tb, const Point& c) {
+  const Point e = b - a, q = c - a;
+  const double delta = tb - ta, ee = e.squaredNorm(), eq = e.dot(q), qq = q.squaredNorm();
+  const double slack = ee - delta * delta;
+  if (!(slack > 0)) return kInf;
+  const double h = std::max(0.0, qq * ee - eq * eq);
+  const double s = (eq - delta * std::sqrt(h / slack)) / ee;
+  if (!(s > 0 && s < 1)) return kInf;
+  return ta + s * delta + std::sqrt(std::max(0.0, s * s * ee - 2 * s * eq + qq));
+}
+
+std::string region_label(const std::vector<std::string>& labels, std::size_t k) {
+  return k < labels.size() ? "ROI '" + labels[k] + "'" : "ROI " + std::to_string(k + 1);
+}
+
+}  // namespace
+
+std::int64_t DistanceField::involved_count() const {
+  std::int64_t n = 0;
+  for (Eigen::Index i = 0; i < dist.size(); ++i) n += dist[i] < 3.0 * radius[i];
+  return n;
+}
+
+std::vector<int> DistanceField::involved_vertices() const {
+  std::vector<int> out;
+  for (Eigen::Index i = 0; i < dist.size(); ++i) {
+    if (dist[i] < 3.0 * radius[i]) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+GeodesicDistanceSolver::GeodesicDistanceSolver(const Mesh& mesh) : mesh_(mesh) {
+  const auto n = static_cast<std::size_t>(mesh.V.rows());
+  face_offsets_.assign(n + 1, 0);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) ++face_offsets_[static_cast<std::size_t>(mesh.F(f, k)) + 1];
+  }
+  for (std::size_t v = 0; v < n; ++v) face_offsets_[v + 1] += face_offsets_[v];
+  vertex_faces_.resize(static_cast<std::size_t>(face_offsets_[n]));
+  std::vector<int> fill(face_offsets_.begin(), face_offsets_.end() - 1);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      vertex_faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(mesh.F(f, k))]++)] =
+          static_cast<int>(f);
+    }
+  }
+}
+
+Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
+    const RoiSelection& region, double outside_limit_in_radii) const {
+  const Eigen::Index n = mesh_.V.rows();
+  const auto& inside = region.inside;
+  std::vector<double> t(static_cast<std::size_t>(n), kInf);
+  const auto pos = [this](int v) -> Point { return mesh_.V.row(v).transpose(); };
+  const auto at = [](auto& vec, int v) -> auto& {
+    return vec[static_cast<std::size_t>(v)];
+  };
+
+  // Seeds: distance to the boundary segment inside each mixed triangle.
+  for (Eigen::Index f = 0; f < mesh_.F.rows(); ++f) {
+    Point crossing[2];
+    int found = 0;
+    for (int k = 0; k < 3 && found < 2; ++k) {
+      const int i = mesh_.F(f, k), j = mesh_.F(f, (k + 1) % 3);
+      if (at(inside, i) == at(inside, j)) continue;
+      const double li = at(region.level, i), lj = at(region.level, j);
+      double s = 0.5;
+      if (std::isfinite(li) && std::isfinite(lj) && li != lj && (li < 0) != (lj < 0)) {
+        s = std::clamp(li / (li - lj), 0.0, 1.0);
+      }
+      crossing[found++] = pos(i) + s * (pos(j) - pos(i));
+    }
+    if (found < 2) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh_.F(f, k);
+      at(t, v) = std::min(at(t, v), distance_to_segment(pos(v), crossing[0], crossing[1]));
+    }
+  }
+
+  // Dijkstra order with fast-marching updates, each side on its own.
+  std::vector<std::uint8_t> done(static_cast<std::size_t>(n), 0);
+  const auto propagate = [&](std::uint8_t side, double limit) {
+    using Entry = std::pair<double, int>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
+    for (int v = 0; v < n; ++v) {
+      if (at(inside, v) == side && std::isfinite(at(t, v))) heap.emplace(at(t, v), v);
+    }
+    while (!heap.empty()) {
+      const auto [tu, u] = heap.top();
+      heap.pop();
+      if (at(done, u) || tu > at(t, u)) continue;
+      at(done, u) = 1;
+      for (int slot = face_offsets_[static_cast<std::size_t>(u)];
+           slot < face_offsets_[static_cast<std::size_t>(u) + 1]; ++slot) {
+        const int f = at(vertex_faces_, slot);
+        for (int k = 0; k < 3; ++k) {
+          const int w = mesh_.F(f, k);
+          if (w == u || at(done, w) || at(inside, w) != side) continue;
+          int x = 0;
+          for (int m = 0; m < 3; ++m) {
+            if (mesh_.F(f, m) != u && mesh_.F(f, m) != w) x = mesh_.F(f, m);
+          }
+          double candidate = tu + (pos(w) - pos(u)).norm();
+          if (at(done, x) && at(inside, x) == side) {
+            candidate = std::min(candidate, triangle_update(pos(u), tu, pos(x), at(t, x), pos(w)));
+          }
+          if (candidate < at(t, w) && candidate <= limit) {
+            at(t, w) = candidate;
+            heap.emplace(candidate, w);
+          }
+        }
+      }
+    }
+  };
+  propagate(1, kInf);
+  double radius = 0;
+  for (int v = 0; v < n; ++v) {
+    if (at(inside, v) && std::isfinite(at(t, v))) radius = std::max(radius, at(t, v));
+  }
+  const double outside_limit = outside_limit_in_radii * radius;
+  propagate(0, outside_limit);
+
+  Eigen::VectorXd signed_distance(n);
+  for (int v = 0; v < n; ++v) {
+    if (at(inside, v)) {
+      signed_distance[v] = std::isfinite(at(t, v)) ? -at(t, v) : -radius;
+    } else {
+      signed_distance[v] = at(t, v) <= outside_limit ? at(t, v) : kInf;
+    }
+  }
+  return signed_distance;
+}
+
+DistanceField GeodesicDistanceSolver::distance_field(const std::vector<RoiSelection>& regions,
+                                                     const std::vector<std::string>& labels,
+                                                     const std::string& source_name) const {
+  const Eigen::Index n = mesh_.V.rows();
+  DistanceField field;
+  field.dist = Eigen::VectorXd::Constant(n, kInf);
+  field.radius = Eigen::VectorXd::Zero(n);
+  field.region = Eigen::VectorXi::Constant(n, -1);
+  Eigen::VectorXd best = Eigen::VectorXd::Constant(n, kInf);
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    const RoiSelection& region = regions[k];
+    const std::int64_t count = region.inside_count();
+    if (count == 0) {
+      throw InputError(SourceLocation{source_name, {}, {}},
+                       region_label(labels, k) + " selects no vertex");
+    }
+    if (count == n) {
+      throw InputError(SourceLocation{source_name, {}, {}},
+                       region_label(labels, k) + " covers the whole mesh");
+    }
+    const Eigen::VectorXd s = signed_boundary_distance(region, 2.0);
+    const double r = -s.minCoeff();
+    if (!(r > 0)) {
+      throw InputError(SourceLocation{source_name, {}, {}},
+                       region_label(labels, k) + " has no interior (radius 0)");
+    }
+    field.region_radius.push_back(r);
+    for (Eigen::Index v = 0; v < n; ++v) {
+      if (s[v] < best[v]) {
+        best[v] = s[v];
+        field.dist[v] = r + s[v];
+        field.radius[v] = r;
+        field.region[v] = static_cast<int>(k);
+      }
+    }
+  }
+  return field;
+}
+
+DistanceField compute_distance_field(const Mesh& mesh, const std::vector<RoiSelection>& regions) {
+  return GeodesicDistanceSolver(mesh).distance_field(regions);
+}
+
+}  // namespace persuade::filter
