@@ -44,14 +44,14 @@ std::string region_label(const std::vector<std::string>& labels, std::size_t k) 
 
 std::int64_t DistanceField::involved_count() const {
   std::int64_t n = 0;
-  for (Eigen::Index i = 0; i < dist.size(); ++i) n += dist[i] < 3.0 * radius[i];
+  for (Eigen::Index i = 0; i < dist.size(); ++i) n += dist[i] < band_radii * radius[i];
   return n;
 }
 
 std::vector<int> DistanceField::involved_vertices() const {
   std::vector<int> out;
   for (Eigen::Index i = 0; i < dist.size(); ++i) {
-    if (dist[i] < 3.0 * radius[i]) out.push_back(static_cast<int>(i));
+    if (dist[i] < band_radii * radius[i]) out.push_back(static_cast<int>(i));
   }
   return out;
 }
@@ -160,12 +160,14 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
 
 DistanceField GeodesicDistanceSolver::distance_field(const std::vector<RoiSelection>& regions,
                                                      const std::vector<std::string>& labels,
-                                                     const std::string& source_name) const {
+                                                     const std::string& source_name,
+                                                     double band_radii) const {
   const Eigen::Index n = mesh_.V.rows();
   DistanceField field;
   field.dist = Eigen::VectorXd::Constant(n, kInf);
   field.radius = Eigen::VectorXd::Zero(n);
   field.region = Eigen::VectorXi::Constant(n, -1);
+  field.band_radii = band_radii;
   Eigen::VectorXd best = Eigen::VectorXd::Constant(n, kInf);
   for (std::size_t k = 0; k < regions.size(); ++k) {
     const RoiSelection& region = regions[k];
@@ -178,7 +180,7 @@ DistanceField GeodesicDistanceSolver::distance_field(const std::vector<RoiSelect
       throw InputError(SourceLocation{source_name, {}, {}},
                        region_label(labels, k) + " covers the whole mesh");
     }
-    const Eigen::VectorXd s = signed_boundary_distance(region, 2.0);
+    const Eigen::VectorXd s = signed_boundary_distance(region, band_radii - 1.0);
     const double r = -s.minCoeff();
     if (!(r > 0)) {
       throw InputError(SourceLocation{source_name, {}, {}},

@@ -11,8 +11,8 @@
 //
 //   r        = the largest inside distance (the region's radius)
 //   dist(v)  = r − d_b(v) inside, r + d_b(v) outside
-// Outside, propagation stops at d_b = 2r (dist = 3r): farther vertices get
-// dist = +inf. With several regions each vertex takes the nearest one (the
+// Outside, propagation stops at d_b = 2r (dist = 3r; configurable):
+// farther vertices get dist = +inf. With several regions each vertex takes the nearest one (the
 // smallest signed boundary distance, negative inside) and that region's r.
 // An inside vertex the boundary cannot reach (a component lying wholly in
 // the region) gets dist = 0.
@@ -35,10 +35,13 @@ struct DistanceField {
   Eigen::VectorXd radius;             ///< #V, r of the vertex's region (0 beyond the band)
   Eigen::VectorXi region;             ///< #V, index of the region, −1 beyond the band
   std::vector<double> region_radius;  ///< r of each region, mesh units
+  /// The band: dist is finite only below band_radii · r (3 by default).
+  double band_radii = 3.0;
 
-  /// #{v : dist(v) < 3 r(v)}: the vertices the persuasion filter may move.
+  /// #{v : dist(v) < band_radii · r(v)}: the vertices a filter may move
+  /// (for the persuasion filter, #{v : dist(v) < 3r}).
   std::int64_t involved_count() const;
-  /// Vertex indices with dist(v) < 3 r(v), ascending.
+  /// Vertex indices with dist(v) < band_radii · r(v), ascending.
   std::vector<int> involved_vertices() const;
 };
 
@@ -58,9 +61,11 @@ class GeodesicDistanceSolver {
   /// region in errors (e.g. its spec); may be empty. Throws InputError
   /// "<source_name>: ROI '<label>' selects no vertex" / "... covers the
   /// whole mesh".
+  /// `band_radii` (> 1) sets where propagation stops: dist < band_radii · r.
   DistanceField distance_field(const std::vector<RoiSelection>& regions,
                                const std::vector<std::string>& labels = {},
-                               const std::string& source_name = "mesh") const;
+                               const std::string& source_name = "mesh",
+                               double band_radii = 3.0) const;
 
  private:
   const Mesh& mesh_;

@@ -1,0 +1,98 @@
+#pragma once
+// Bilateral displacements (Fleishman, Drori & Cohen-Or 2003; paper eq. 2).
+//
+// For a vertex v with unit normal n and neighbours p ∈ N(v, 2σ_c) (open ball
+// at the CURRENT positions, v itself excluded), with offsets h = ⟨n, v − p⟩:
+//
+//   d = − Σ W_c(|v − p|) W_f(h) h / Σ W_c(|v − p|) W_f(h),
+//   W_c(x) = exp(−x²/2σ_c²),  W_f(x) = exp(−x²/2σ_f²)
+//
+// so that B(v) = v + d·n is Fleishman's smoothing step (his algorithm
+// returns v − n·Σ W h / Σ W). The paper prints the numerator with ⟨n, v − p⟩
+// and no minus sign; taken literally B would sharpen and the persuasion
+// filter P(v) = v − ΔC·d·n would smooth where ΔC > 0, the opposite of §5.2's
+// intent, so we keep Fleishman's sign: ΔC > 0 sharpens.
+//
+// Defaults: σ_c = ε = 0.3 % of the bounding-box diagonal (Lee's base scale);
+// σ_f = the standard deviation of the offsets h over v's neighbourhood
+// (Fleishman's choice), per vertex. With σ_f = 0 (all offsets equal) W_f = 1.
+// A vertex with no neighbour or a zero normal gets d = 0.
+//
+// Thread safety: a solver is used by one thread at a time (it keeps scratch
+// buffers); its kernel runs on all OpenMP threads internally.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "persuade/filter/mesh.hpp"
+#include "persuade/filter/normals.hpp"
+
+namespace persuade::filter {
+
+struct BilateralParams {
+  double sigma_c = 0;  ///< mesh units; <= 0 means ε = 0.3 % of the bbox diagonal
+  double sigma_f = 0;  ///< mesh units; <= 0 means per-vertex std-dev of the offsets
+};
+
+/// ε = 0.003 × the bounding-box diagonal of V.
+double default_sigma_c(const Vertices& V);
+
+/// Reusable solver for repeated displacements of a fixed vertex set.
+///
+/// Construction sorts the vertex set and every vertex within reach of it by
+/// grid cell, copies their positions to float arrays in that order and keeps
+/// for each vertex the list of candidates within 2σ_c·(1 + margin) of it.
+/// Each call re-tests the candidates at the current positions, so the result
+/// is N(v, 2σ_c) at the current positions exactly as long as no vertex has
+/// moved more than margin·σ_c since the lists were built; the solver
+/// rebuilds them by itself when that is exceeded.
+class BilateralDisplacementSolver {
+ public:
+  /// vertices: indices into V whose d is wanted (each once).
+  ///   V  #V by 3 positions at which the candidate lists are built
+  BilateralDisplacementSolver(const Vertices& V, std::span<const int> vertices,
+                              BilateralParams params = {});
+
+  /// d for vertices[k] in d[k] (resized to the set's size).
+  ///   V  #V by 3 current positions; N  #V by 3 unit vertex normals
+  /// Only the rows of the set and their neighbours are read.
+  void compute(const Vertices& V, const RowVectors3& N, Eigen::VectorXd& d);
+
+  double sigma_c() const { return sigma_c_; }
+  /// Total candidate-list length (memory: 4 bytes each).
+  std::int64_t candidate_count() const { return static_cast<std::int64_t>(candidates_.size()); }
+  /// How many times the lists were (re)built, the first included.
+  int builds() const { return builds_; }
+
+ private:
+  void build(const Vertices& V);
+
+  double sigma_c_;
+  double sigma_f_;
+  double reach_;                  // 2σ_c (1 + margin)
+  std::vector<int> vertices_;     // the set, caller's order
+  std::vector<int> local_of_set_; // set position -> local (sorted) index
+  std::vector<int> global_;       // local index -> vertex index
+  std::vector<std::int64_t> offsets_;  // per set vertex in local order of the set
+  std::vector<int> candidates_;   // local indices
+  std::vector<int> set_order_;    // set positions in processing (cell) order
+  Vertices built_at_;             // positions of the locals when built (#local by 3)
+  std::vector<float> x_, y_, z_;  // current local positions relative to origin_
+  Eigen::RowVector3d origin_;
+  int builds_ = 0;
+};
+
+/// One call: d for every vertex of the mesh, normals from mesh.F.
+///   returns #V
+Eigen::VectorXd bilateral_displacement(const Mesh& mesh, BilateralParams params = {});
+
+/// Straightforward reference: a fresh grid over V and a per-vertex radius
+/// search at every call, double precision, std::exp, one thread; for tests
+/// and the benchmark's baseline.
+Eigen::VectorXd bilateral_displacement_reference(const Vertices& V, const RowVectors3& N,
+                                                 std::span<const int> vertices,
+                                                 BilateralParams params);
+
+}  // namespace persuade::filter

@@ -1,0 +1,144 @@
+#pragma once
+// The persuasion filter (paper eq. 3) and the Gaussian filter (§5.2, Fig. 3b):
+//
+//   P(v) = v − ΔC(dist(v)) · d(v) · n(v)
+//
+// iterated (5 times by default); every iteration recomputes the vertex
+// normals n and the bilateral displacements d (bilateral.hpp) from the
+// current positions. ΔC is the approximate map (curvature_change.hpp), the
+// computed map (computed_map.hpp) or, for the Gaussian filter, the
+// Gaussian fall-off G. Only vertices with dist(v) < band · r move (band = 3
+// for the persuasion maps, where ΔC vanishes anyway; for the Gaussian map
+// the band reaches 1 + 3σ/r so G is cut below 1.1 % of λ+).
+//
+// Degenerate triangles: after every iteration each face touching a moved
+// vertex is checked; it is degenerate when its area drops below 1e-14 ×
+// bbox diagonal² or its normal turns by more than 90° from the input's.
+// With `prevent_degenerate` the step of the corners of such faces is halved
+// (up to 6 times) and finally withdrawn for that iteration.
+//
+// Thread safety: a PersuasionFilter is used by one thread at a time; it
+// runs its kernels on all OpenMP threads.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "persuade/filter/bilateral.hpp"
+#include "persuade/filter/curvature_change.hpp"
+#include "persuade/filter/distance_field.hpp"
+#include "persuade/filter/mesh.hpp"
+
+namespace persuade::filter {
+
+enum class FilterMethod { persuasion, gaussian };
+enum class CurvatureMapKind { approx, computed };
+
+/// "persuasion" / "gaussian"; "approx" / "computed". Throw InputError.
+FilterMethod parse_filter_method(std::string_view text);
+CurvatureMapKind parse_curvature_map_kind(std::string_view text);
+
+struct PersuasionOptions {
+  FilterMethod method = FilterMethod::persuasion;
+  CurvatureMapKind map = CurvatureMapKind::approx;  ///< persuasion method only
+  CurvatureChangeParams lambda;                     ///< λ+ = λ− = 0.2
+  int iterations = 5;
+  BilateralParams bilateral;  ///< σ_c, σ_f (defaults in bilateral.hpp)
+  bool force = false;         ///< skip the 0.1 ≤ λ− ≤ λ+ ≤ 0.3 check
+  GaussianAreaRule gaussian_area = GaussianAreaRule::absolute_change;
+  bool prevent_degenerate = false;
+};
+
+/// Throws InputError for λ out of range (unless force), iterations outside
+/// 1..1000, non-finite or negative σ.
+void validate_persuasion_options(const PersuasionOptions& options);
+
+/// The band (in radii) a method needs: 3 for persuasion, max(3, 1 + 3σ/r)
+/// for the Gaussian map.
+double filter_band_radii(const PersuasionOptions& options);
+
+struct IterationReport {
+  std::int64_t degenerate_triangles = 0;  ///< after this iteration
+  std::int64_t damped_vertices = 0;       ///< steps shortened (prevent_degenerate)
+  double max_step = 0;                    ///< largest |P(v) − v|, mesh units
+};
+
+/// Throws InputError "<source>: face F has zero area (N zero-area faces)"
+/// when any face's area is at most 1e-14 × bbox diagonal².
+void require_nonzero_face_areas(const Mesh& mesh, const std::string& source_name);
+
+class PersuasionFilter {
+ public:
+  /// Validates the options, evaluates ΔC on the involved vertices and builds
+  /// the bilateral solver's neighbour lists. `field` must come from the same
+  /// mesh, computed with filter_band_radii(options).
+  PersuasionFilter(const Mesh& mesh, const DistanceField& field, PersuasionOptions options);
+  ~PersuasionFilter();
+  PersuasionFilter(const PersuasionFilter&) = delete;
+  PersuasionFilter& operator=(const PersuasionFilter&) = delete;
+
+  /// One iteration applied to V (#V by 3, starts as mesh.V).
+  IterationReport step(Vertices& V);
+  /// All options.iterations iterations, from mesh.V.
+  Vertices run(std::vector<IterationReport>* reports = nullptr);
+
+  /// ΔC (or G) per vertex, #V, zero outside the band.
+  const Eigen::VectorXd& delta_c() const { return delta_c_; }
+  /// The vertices that may move, ascending.
+  const std::vector<int>& involved() const { return involved_; }
+  /// σ of the Gaussian map (mesh units; 0 for the persuasion method).
+  double gaussian_sigma() const { return gaussian_sigma_; }
+  double sigma_c() const { return solver_->sigma_c(); }
+
+ private:
+  std::int64_t count_degenerate(const Vertices& V, std::vector<int>* bad_faces) const;
+
+  const Mesh& mesh_;
+  PersuasionOptions options_;
+  Eigen::VectorXd delta_c_;
+  std::vector<int> involved_;
+  std::vector<int> faces_;  // faces touching an involved vertex
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> input_face_normals_;  // of faces_
+  double min_area_ = 0;
+  double gaussian_sigma_ = 0;
+  std::unique_ptr<BilateralDisplacementSolver> solver_;
+  Eigen::VectorXd d_;
+};
+
+}  // namespace persuade::filter
+
+namespace persuade::filter {
+
+/// One call: PersuasionFilter(mesh, field, options).run().
+///   returns #V by 3 filtered positions
+Vertices persuasion_filter(const Mesh& mesh, const DistanceField& field,
+                           const PersuasionOptions& options = {});
+
+}  // namespace persuade::filter
+
+#include "persuade/core/roi_spec.hpp"
+#include "persuade/filter/roi.hpp"
+
+namespace persuade::filter {
+
+struct PersuadeMeshResult {
+  Vertices V;               ///< #V by 3 filtered positions
+  DistanceField field;      ///< of the combined regions
+  Eigen::VectorXd delta_c;  ///< #V map values used
+  std::vector<int> involved;
+  std::vector<IterationReport> iterations;
+  double gaussian_sigma = 0;  ///< mesh units (Gaussian method)
+  double sigma_c = 0;         ///< mesh units
+};
+
+/// The whole pipeline without file I/O: select every region (errors name
+/// roi.source_name and labels[k], the spec as the user wrote it, or
+/// RoiSpec::to_string()), check face areas, compute the distance field over
+/// the method's band and run the filter.
+PersuadeMeshResult persuade_mesh(const Mesh& mesh, const std::vector<RoiSpec>& regions,
+                                 const RoiOptions& roi, const PersuasionOptions& options,
+                                 const std::vector<std::string>& labels = {});
+
+}  // namespace persuade::filter

@@ -1,0 +1,261 @@
+#include "persuade/filter/bilateral.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "fast_exp.hpp"
+#include "persuade/filter/mesh_check.hpp"
+#include "persuade/filter/neighbors.hpp"
+
+namespace persuade::filter {
+namespace {
+
+// Candidate lists reach 2σ_c (1 + margin); vertices may then move up to
+// margin·σ_c before the lists must be rebuilt.
+constexpr double kMargin = 0.05;
+
+double resolve_sigma_c(const Vertices& V, const BilateralParams& params) {
+  return params.sigma_c > 0 ? params.sigma_c : default_sigma_c(V);
+}
+
+struct Scratch {
+  std::vector<float> t, h, m;
+  void fit(std::size_t n) {
+    if (t.size() < n) {
+      t.resize(n);
+      h.resize(n);
+      m.resize(n);
+    }
+  }
+};
+
+// One vertex's displacement from its candidates (local indices). Written so
+// that GCC vectorises both loops (gathers, then the exp).
+struct KernelArgs {
+  const float* x;
+  const float* y;
+  const float* z;
+  float radius2;      // (2σ_c)²
+  float inv_2sc2;     // 1 / 2σ_c²
+  float fixed_sigma_f;  // <= 0: per-vertex std-dev
+};
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displacement(
+    const KernelArgs& a, int self, const float n[3], const int* candidates, int count,
+    float* bt, float* bh, float* bm) {
+  const float xi = a.x[self], yi = a.y[self], zi = a.z[self];
+  float inside = 0, sum_h = 0;
+#pragma omp simd reduction(+ : inside, sum_h)
+  for (int k = 0; k < count; ++k) {
+    const int j = candidates[k];
+    const float dx = xi - a.x[j], dy = yi - a.y[j], dz = zi - a.z[j];
+    const float t = dx * dx + dy * dy + dz * dz;
+    const float h = n[0] * dx + n[1] * dy + n[2] * dz;
+    const float m = t < a.radius2 ? 1.0f : 0.0f;
+    bt[k] = t;
+    bh[k] = h;
+    bm[k] = m;
+    inside += m;
+    sum_h += m * h;
+  }
+  if (inside == 0) return 0.0f;
+  float inv_2sf2 = 0.0f;
+  if (a.fixed_sigma_f > 0) {
+    inv_2sf2 = 1.0f / (2.0f * a.fixed_sigma_f * a.fixed_sigma_f);
+  } else {
+    const float mean = sum_h / inside;
+    float var = 0;
+#pragma omp simd reduction(+ : var)
+    for (int k = 0; k < count; ++k) var += bm[k] * (bh[k] - mean) * (bh[k] - mean);
+    var /= inside;
+    inv_2sf2 = var > 0 ? 0.5f / var : 0.0f;
+  }
+  // Weights relative to the largest one: with a small σ_f every raw weight
+  // can underflow while their ratios are still well defined.
+  float top = -3.0e38f;
+#pragma omp simd reduction(max : top)
+  for (int k = 0; k < count; ++k) {
+    const float e = -(bt[k] * a.inv_2sc2 + bh[k] * bh[k] * inv_2sf2);
+    bt[k] = bm[k] > 0 ? e : -3.0e38f;
+    top = top > bt[k] ? top : bt[k];
+  }
+  float sw = 0, swh = 0;
+#pragma omp simd reduction(+ : sw, swh)
+  for (int k = 0; k < count; ++k) {
+    const float w = bm[k] * detail::fast_exp_nonpositive(bt[k] - top);
+    sw += w;
+    swh += w * bh[k];
+  }
+  return sw > 0 ? -swh / sw : 0.0f;
+}
+
+}  // namespace
+
+double default_sigma_c(const Vertices& V) { return 0.003 * bounding_box_diagonal(V); }
+
+BilateralDisplacementSolver::BilateralDisplacementSolver(const Vertices& V,
+                                                         std::span<const int> vertices,
+                                                         BilateralParams params)
+    : sigma_c_(resolve_sigma_c(V, params)),
+      sigma_f_(params.sigma_f),
+      reach_(2.0 * sigma_c_ * (1.0 + kMargin)),
+      vertices_(vertices.begin(), vertices.end()) {
+  build(V);
+}
+
+void BilateralDisplacementSolver::build(const Vertices& V) {
+  ++builds_;
+  const PointGrid grid(V, reach_);
+  // Every vertex within reach of the set takes part, numbered in the grid's
+  // cell order so that neighbours sit close together in memory.
+  std::vector<int> local(static_cast<std::size_t>(V.rows()), -1);
+  std::vector<std::vector<int>> lists(vertices_.size());
+  std::vector<char> used(static_cast<std::size_t>(V.rows()), 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t k = 0; k < vertices_.size(); ++k) {
+    const int v = vertices_[k];
+    const double q[3] = {V(v, 0), V(v, 1), V(v, 2)};
+    grid.for_each_within(q, reach_, [&](int p, double) {
+      if (p != v) lists[k].push_back(p);
+    });
+  }
+  for (std::size_t k = 0; k < vertices_.size(); ++k) {
+    used[static_cast<std::size_t>(vertices_[k])] = 1;
+    for (int p : lists[k]) used[static_cast<std::size_t>(p)] = 1;
+  }
+  global_.clear();
+  for (int v : grid.order()) {
+    if (used[static_cast<std::size_t>(v)]) {
+      local[static_cast<std::size_t>(v)] = static_cast<int>(global_.size());
+      global_.push_back(v);
+    }
+  }
+  local_of_set_.resize(vertices_.size());
+  for (std::size_t k = 0; k < vertices_.size(); ++k) {
+    local_of_set_[k] = local[static_cast<std::size_t>(vertices_[k])];
+  }
+  set_order_.resize(vertices_.size());
+  std::iota(set_order_.begin(), set_order_.end(), 0);
+  std::sort(set_order_.begin(), set_order_.end(),
+            [&](int a, int b) { return local_of_set_[a] < local_of_set_[b]; });
+  offsets_.assign(vertices_.size() + 1, 0);
+  for (std::size_t s = 0; s < set_order_.size(); ++s) {
+    offsets_[s + 1] = offsets_[s] + static_cast<std::int64_t>(lists[static_cast<std::size_t>(set_order_[s])].size());
+  }
+  candidates_.resize(static_cast<std::size_t>(offsets_.back()));
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t s = 0; s < set_order_.size(); ++s) {
+    auto& list = lists[static_cast<std::size_t>(set_order_[s])];
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      list[i] = local[static_cast<std::size_t>(list[i])];
+    }
+    std::sort(list.begin(), list.end());
+    std::copy(list.begin(), list.end(), candidates_.begin() + offsets_[s]);
+  }
+  built_at_.resize(static_cast<Eigen::Index>(global_.size()), 3);
+  for (std::size_t l = 0; l < global_.size(); ++l) {
+    built_at_.row(static_cast<Eigen::Index>(l)) = V.row(global_[l]);
+  }
+  origin_ = Eigen::RowVector3d::Zero();
+  if (built_at_.rows() > 0) origin_ = built_at_.colwise().mean();
+  x_.resize(global_.size());
+  y_.resize(global_.size());
+  z_.resize(global_.size());
+}
+
+void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& N,
+                                          Eigen::VectorXd& d) {
+  const auto locals = static_cast<Eigen::Index>(global_.size());
+  double moved2 = 0;
+#pragma omp parallel for reduction(max : moved2)
+  for (Eigen::Index l = 0; l < locals; ++l) {
+    const int v = global_[static_cast<std::size_t>(l)];
+    moved2 = std::max(moved2, (V.row(v) - built_at_.row(l)).squaredNorm());
+  }
+  if (std::sqrt(moved2) > kMargin * sigma_c_) build(V);
+#pragma omp parallel for
+  for (Eigen::Index l = 0; l < locals; ++l) {
+    const int v = global_[static_cast<std::size_t>(l)];
+    x_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 0) - origin_[0]);
+    y_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 1) - origin_[1]);
+    z_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 2) - origin_[2]);
+  }
+  const float two_sc = static_cast<float>(2.0 * sigma_c_);
+  const KernelArgs args{x_.data(),          y_.data(),
+                        z_.data(),          two_sc * two_sc,
+                        static_cast<float>(1.0 / (2.0 * sigma_c_ * sigma_c_)),
+                        static_cast<float>(sigma_f_)};
+  d.resize(static_cast<Eigen::Index>(vertices_.size()));
+  const auto count = static_cast<std::int64_t>(set_order_.size());
+#pragma omp parallel
+  {
+    Scratch scratch;
+#pragma omp for schedule(dynamic, 512)
+    for (std::int64_t s = 0; s < count; ++s) {
+      const int k = set_order_[static_cast<std::size_t>(s)];
+      const int v = vertices_[static_cast<std::size_t>(k)];
+      const float n[3] = {static_cast<float>(N(v, 0)), static_cast<float>(N(v, 1)),
+                          static_cast<float>(N(v, 2))};
+      const std::int64_t begin = offsets_[static_cast<std::size_t>(s)];
+      const int size = static_cast<int>(offsets_[static_cast<std::size_t>(s) + 1] - begin);
+      scratch.fit(static_cast<std::size_t>(size));
+      d[k] = vertex_displacement(args, local_of_set_[static_cast<std::size_t>(k)], n,
+                                 candidates_.data() + begin, size, scratch.t.data(),
+                                 scratch.h.data(), scratch.m.data());
+    }
+  }
+}
+
+Eigen::VectorXd bilateral_displacement(const Mesh& mesh, BilateralParams params) {
+  std::vector<int> all(static_cast<std::size_t>(mesh.V.rows()));
+  std::iota(all.begin(), all.end(), 0);
+  BilateralDisplacementSolver solver(mesh.V, all, params);
+  Eigen::VectorXd d;
+  solver.compute(mesh.V, vertex_normals(mesh), d);
+  return d;
+}
+
+Eigen::VectorXd bilateral_displacement_reference(const Vertices& V, const RowVectors3& N,
+                                                 std::span<const int> vertices,
+                                                 BilateralParams params) {
+  const double sigma_c = resolve_sigma_c(V, params);
+  const PointGrid grid(V, 2.0 * sigma_c);
+  Eigen::VectorXd d(static_cast<Eigen::Index>(vertices.size()));
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    const int v = vertices[k];
+    const Eigen::RowVector3d p = V.row(v), n = N.row(v);
+    std::vector<double> t, h;
+    for (int q : grid.within(p.transpose(), 2.0 * sigma_c)) {
+      if (q == v) continue;
+      const Eigen::RowVector3d diff = p - V.row(q);
+      t.push_back(diff.squaredNorm());
+      h.push_back(n.dot(diff));
+    }
+    double sigma_f2 = params.sigma_f * params.sigma_f;
+    if (params.sigma_f <= 0 && !h.empty()) {
+      const double mean = std::accumulate(h.begin(), h.end(), 0.0) / static_cast<double>(h.size());
+      sigma_f2 = 0;
+      for (double x : h) sigma_f2 += (x - mean) * (x - mean);
+      sigma_f2 /= static_cast<double>(h.size());
+    }
+    std::vector<double> exponent(t.size());
+    double top = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double feature = sigma_f2 > 0 ? h[i] * h[i] / (2 * sigma_f2) : 0.0;
+      exponent[i] = -t[i] / (2 * sigma_c * sigma_c) - feature;
+      top = std::max(top, exponent[i]);
+    }
+    double sw = 0, swh = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double w = std::exp(exponent[i] - top);
+      sw += w;
+      swh += w * h[i];
+    }
+    d[static_cast<Eigen::Index>(k)] = sw > 0 ? -swh / sw : 0.0;
+  }
+  return d;
+}
+
+}  // namespace persuade::filter

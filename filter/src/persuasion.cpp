@@ -1,0 +1,237 @@
+#include "persuade/filter/persuasion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "persuade/core/error.hpp"
+#include "persuade/filter/computed_map.hpp"
+#include "persuade/filter/mesh_check.hpp"
+#include "persuade/filter/normals.hpp"
+
+namespace persuade::filter {
+namespace {
+
+constexpr double kZeroAreaFraction = 1e-14;  // × bbox diagonal², as mesh_check
+constexpr int kDampingHalvings = 6;
+
+Eigen::RowVector3d face_cross(const Vertices& V, const Faces& F, int f) {
+  const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+  return (b - a).cross(c - a);
+}
+
+// λ+ times the raw computed map over its inner plateau (dist < r/2), so the
+// region is sharpened as strongly as the approximate map does; the ring's
+// depth is whatever the solve gives.
+Eigen::VectorXd scaled_computed_map(const Mesh& mesh, const DistanceField& field,
+                                    double lambda_plus) {
+  Eigen::VectorXd raw = computed_curvature_change(mesh, field);
+  double sum = 0;
+  std::int64_t count = 0;
+  for (Eigen::Index v = 0; v < raw.size(); ++v) {
+    if (field.dist[v] < 0.5 * field.radius[v]) {
+      sum += raw[v];
+      ++count;
+    }
+  }
+  const double plateau = count > 0 ? sum / static_cast<double>(count) : raw.maxCoeff();
+  if (!(plateau > 0)) throw RunError("computed curvature change map has no positive plateau");
+  return raw * (lambda_plus / plateau);
+}
+
+}  // namespace
+
+FilterMethod parse_filter_method(std::string_view text) {
+  if (text == "persuasion") return FilterMethod::persuasion;
+  if (text == "gaussian") return FilterMethod::gaussian;
+  throw InputError("--method: expected 'persuasion' or 'gaussian', got '" + std::string(text) + "'");
+}
+
+CurvatureMapKind parse_curvature_map_kind(std::string_view text) {
+  if (text == "approx") return CurvatureMapKind::approx;
+  if (text == "computed") return CurvatureMapKind::computed;
+  throw InputError("--map: expected 'approx' or 'computed', got '" + std::string(text) + "'");
+}
+
+void validate_persuasion_options(const PersuasionOptions& o) {
+  validate_curvature_change_params(o.lambda, o.force);
+  if (o.iterations < 1 || o.iterations > 1000) {
+    throw InputError("--iterations: must be in 1..1000 (got " + std::to_string(o.iterations) + ")");
+  }
+  for (const auto& [name, value] : {std::pair{"--sigma-c", o.bilateral.sigma_c},
+                                    std::pair{"--sigma-f", o.bilateral.sigma_f}}) {
+    if (!std::isfinite(value) || value < 0) {
+      throw InputError(std::string(name) + ": must be a positive length (got " +
+                       std::to_string(value) + ")");
+    }
+  }
+  if (o.method == FilterMethod::gaussian) gaussian_sigma(1.0, o.lambda, o.gaussian_area);
+}
+
+double filter_band_radii(const PersuasionOptions& o) {
+  if (o.method == FilterMethod::persuasion) return 3.0;
+  return std::max(3.0, 1.0 + 3.0 * gaussian_sigma(1.0, o.lambda, o.gaussian_area));
+}
+
+void require_nonzero_face_areas(const Mesh& mesh, const std::string& source_name) {
+  const double diagonal = bounding_box_diagonal(mesh.V);
+  const double limit = kZeroAreaFraction * diagonal * diagonal;
+  std::int64_t count = 0, first = -1;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    if (0.5 * face_cross(mesh.V, mesh.F, static_cast<int>(f)).norm() <= limit) {
+      if (first < 0) first = f;
+      ++count;
+    }
+  }
+  if (count > 0) {
+    throw InputError(SourceLocation{source_name, {}, {}},
+                     "face " + std::to_string(first) + " has zero area (" + std::to_string(count) +
+                         " zero-area faces); the persuasion filter needs proper triangles");
+  }
+}
+
+PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
+                                   PersuasionOptions options)
+    : mesh_(mesh), options_(std::move(options)) {
+  validate_persuasion_options(options_);
+  const Eigen::Index n = mesh.V.rows();
+  delta_c_ = Eigen::VectorXd::Zero(n);
+  involved_ = field.involved_vertices();
+  if (options_.method == FilterMethod::gaussian) {
+    // σ scales with r; with several regions each vertex uses its own r.
+    gaussian_sigma_ = filter::gaussian_sigma(1.0, options_.lambda, options_.gaussian_area);
+    for (int v : involved_) {
+      delta_c_[v] = gaussian_curvature_change(field.dist[v], field.radius[v],
+                                              options_.lambda.lambda_plus,
+                                              gaussian_sigma_ * field.radius[v]);
+    }
+    gaussian_sigma_ *= *std::max_element(field.region_radius.begin(), field.region_radius.end());
+  } else if (options_.map == CurvatureMapKind::computed) {
+    const Eigen::VectorXd map = scaled_computed_map(mesh, field, options_.lambda.lambda_plus);
+    for (int v : involved_) delta_c_[v] = field.dist[v] < 3.0 * field.radius[v] ? map[v] : 0.0;
+  } else {
+    for (int v : involved_) {
+      delta_c_[v] = approx_curvature_change(field.dist[v], field.radius[v], options_.lambda);
+    }
+  }
+  std::vector<char> moving(static_cast<std::size_t>(n), 0);
+  for (int v : involved_) moving[static_cast<std::size_t>(v)] = 1;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (moving[static_cast<std::size_t>(mesh.F(f, k))]) {
+        faces_.push_back(static_cast<int>(f));
+        break;
+      }
+    }
+  }
+  input_face_normals_.resize(static_cast<Eigen::Index>(faces_.size()), 3);
+  for (std::size_t i = 0; i < faces_.size(); ++i) {
+    input_face_normals_.row(static_cast<Eigen::Index>(i)) = face_cross(mesh.V, mesh.F, faces_[i]);
+  }
+  const double diagonal = bounding_box_diagonal(mesh.V);
+  min_area_ = kZeroAreaFraction * diagonal * diagonal;
+  solver_ = std::make_unique<BilateralDisplacementSolver>(mesh.V, involved_, options_.bilateral);
+}
+
+PersuasionFilter::~PersuasionFilter() = default;
+
+std::int64_t PersuasionFilter::count_degenerate(const Vertices& V,
+                                                std::vector<int>* bad_faces) const {
+  std::int64_t count = 0;
+  for (std::size_t i = 0; i < faces_.size(); ++i) {
+    const Eigen::RowVector3d c = face_cross(V, mesh_.F, faces_[i]);
+    const bool degenerate = 0.5 * c.norm() <= min_area_ ||
+                            c.dot(input_face_normals_.row(static_cast<Eigen::Index>(i))) <= 0;
+    if (degenerate) {
+      ++count;
+      if (bad_faces) bad_faces->push_back(faces_[i]);
+    }
+  }
+  return count;
+}
+
+IterationReport PersuasionFilter::step(Vertices& V) {
+  const RowVectors3 normals = vertex_normals(V, mesh_.F);
+  solver_->compute(V, normals, d_);
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> delta(
+      static_cast<Eigen::Index>(involved_.size()), 3);
+  const auto count = static_cast<Eigen::Index>(involved_.size());
+  double max_step = 0;
+#pragma omp parallel for reduction(max : max_step)
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const int v = involved_[static_cast<std::size_t>(k)];
+    delta.row(k) = -delta_c_[v] * d_[k] * normals.row(v);
+    V.row(v) += delta.row(k);
+    max_step = std::max(max_step, delta.row(k).norm());
+  }
+  IterationReport report;
+  report.max_step = max_step;
+  std::vector<int> bad;
+  report.degenerate_triangles = count_degenerate(V, options_.prevent_degenerate ? &bad : nullptr);
+  if (!options_.prevent_degenerate || bad.empty()) return report;
+
+  // Damping: shorten the step of every corner of a bad face until none is
+  // left, withdrawing it entirely in the end.
+  std::vector<int> position(static_cast<std::size_t>(V.rows()), -1);
+  for (Eigen::Index k = 0; k < count; ++k) position[static_cast<std::size_t>(involved_[k])] = static_cast<int>(k);
+  std::vector<char> damped(static_cast<std::size_t>(count), 0);
+  for (int round = 0; round <= kDampingHalvings && !bad.empty(); ++round) {
+    const double keep = round < kDampingHalvings ? 0.5 : 0.0;
+    for (int f : bad) {
+      for (int c = 0; c < 3; ++c) {
+        const int k = position[static_cast<std::size_t>(mesh_.F(f, c))];
+        if (k < 0) continue;
+        V.row(involved_[static_cast<std::size_t>(k)]) -= (1.0 - keep) * delta.row(k);
+        delta.row(k) *= keep;
+        damped[static_cast<std::size_t>(k)] = 1;
+      }
+    }
+    bad.clear();
+    report.degenerate_triangles = count_degenerate(V, &bad);
+  }
+  report.damped_vertices = std::count(damped.begin(), damped.end(), char{1});
+  return report;
+}
+
+Vertices PersuasionFilter::run(std::vector<IterationReport>* reports) {
+  Vertices V = mesh_.V;
+  for (int i = 0; i < options_.iterations; ++i) {
+    const IterationReport r = step(V);
+    if (reports) reports->push_back(r);
+  }
+  return V;
+}
+
+Vertices persuasion_filter(const Mesh& mesh, const DistanceField& field,
+                           const PersuasionOptions& options) {
+  return PersuasionFilter(mesh, field, options).run();
+}
+
+}  // namespace persuade::filter
+
+namespace persuade::filter {
+
+PersuadeMeshResult persuade_mesh(const Mesh& mesh, const std::vector<RoiSpec>& regions,
+                                 const RoiOptions& roi, const PersuasionOptions& options,
+                                 const std::vector<std::string>& labels) {
+  validate_persuasion_options(options);
+  require_nonzero_face_areas(mesh, roi.source_name);
+  std::vector<RoiSelection> selections;
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    selections.push_back(select_roi(mesh, regions[k], roi));
+    names.push_back(k < labels.size() ? labels[k] : regions[k].to_string());
+  }
+  PersuadeMeshResult result;
+  result.field = GeodesicDistanceSolver(mesh).distance_field(selections, names, roi.source_name,
+                                                              filter_band_radii(options));
+  PersuasionFilter filter(mesh, result.field, options);
+  result.V = filter.run(&result.iterations);
+  result.delta_c = filter.delta_c();
+  result.involved = filter.involved();
+  result.gaussian_sigma = filter.gaussian_sigma();
+  result.sigma_c = filter.sigma_c();
+  return result;
+}
+
+}  // namespace persuade::filter
