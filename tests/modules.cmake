@@ -2,3 +2,4 @@
 add_subdirectory(core)
 add_subdirectory(app)
 add_subdirectory(filter_persuasion)
+add_subdirectory(filter_core)
