@@ -26,11 +26,30 @@ trap summary EXIT
 stage "dependencies" "$root/scripts/deps.sh"
 stage "build" "$root/scripts/build.sh"
 # Window tests run under a private Xvfb display when none is available.
-run_ctest() {
+run_ctest() {  # run_ctest [extra ctest arguments]
   if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null 2>&1; then
-    xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir "$build" --output-on-failure -j "$jobs" "$@"
   else
-    ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    ctest --test-dir "$build" --output-on-failure -j "$jobs" "$@"
   fi
 }
 stage "tests" run_ctest
+
+# The same suite built with AddressSanitizer + UndefinedBehaviorSanitizer.
+# Tests labelled "timing" (real-time pacing and latency) are left out: the
+# sanitizers slow the process several-fold. PERSUADE_SKIP_SANITIZE=1 skips
+# this stage for quick local runs.
+sanitize_build() {
+  PERSUADE_BUILD_DIR="$build-asan" "$root/scripts/build.sh" -DPERSUADE_SANITIZE=ON -DPERSUADE_BUILD_BENCH=OFF
+}
+sanitize_tests() {
+  local supp="$root/tests/sanitizers/lsan.supp"
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+  build="$build-asan" run_ctest -LE timing
+}
+if [ "${PERSUADE_SKIP_SANITIZE:-0}" != 1 ]; then
+  stage "sanitizer build" sanitize_build
+  stage "sanitizer tests" sanitize_tests
+fi
