@@ -3,6 +3,7 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 set(ANALYSIS_SOURCES)
 include(sources.cmake)
@@ -14,3 +15,5 @@ persuade_module(analysis
   PUBLIC_DEPS persuade::core
   PRIVATE_DEPS Boost::boost ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(persuade_analysis SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Statistics: Eigen for the least-squares ANOVA models (private, kept out of headers).
+target_link_libraries(persuade_analysis PRIVATE Eigen3::Eigen)

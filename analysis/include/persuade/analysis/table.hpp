@@ -58,6 +58,18 @@ class DataTable {
   std::vector<double> numbers(std::string_view column_name) const;
   std::vector<std::string> texts(std::string_view column_name) const;
 
+  /// A numeric column as deviations from a reference value (its first
+  /// cell), subtracted in extended precision (long double, 64-bit mantissa)
+  /// before rounding to double. Statistics that do not depend on location
+  /// (ANOVA) use this: data with many constant leading digits (NIST SmLs07–09,
+  /// 1000000000000.4) keep ~3 more significant digits than when each cell
+  /// is converted to double first. Same errors as numbers().
+  struct CentredColumn {
+    double reference = 0;            ///< the first cell's value (rounded to double)
+    std::vector<double> deviations;  ///< cell − reference, one per row
+  };
+  CentredColumn centred_numbers(std::string_view column_name) const;
+
   /// 1-based line of the file on which row `row` (0-based) starts.
   std::int64_t line_of_row(std::size_t row) const { return line_of_row_[row]; }
   /// file:line:column of a cell (column 1-based in the message).

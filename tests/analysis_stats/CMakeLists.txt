@@ -1,0 +1,12 @@
+persuade_test(analysis_stats_tests
+  SOURCES
+    table_test.cpp
+    nist_anova_test.cpp
+    anova_test.cpp
+    rm_anova_test.cpp
+    ttest_test.cpp
+    power_test.cpp
+    correction_test.cpp
+    stats_cli_test.cpp
+  LIBS persuade::analysis
+  LABELS analysis stats)

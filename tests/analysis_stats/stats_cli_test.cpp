@@ -1,0 +1,1 @@
+// CLI tests follow with the stats commands.
