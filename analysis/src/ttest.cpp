@@ -1,5 +1,6 @@
 #include "persuade/analysis/ttest.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -203,6 +204,76 @@ TTestResult student_t_test(std::span<const double> x1, std::span<const double> x
 TTestResult welch_t_test(std::span<const double> x1, std::span<const double> x2,
                          const TTestOptions& options) {
   return two_sample(x1, x2, true, options);
+}
+
+namespace {
+
+TableTTestResult paired_from_table(const DataTable& table, const TTestSpec& spec) {
+  const std::size_t c1 = table.require_column(spec.column1);
+  const std::size_t c2 = table.require_column(spec.column2);
+  std::vector<double> x1, x2;
+  for (std::size_t r = 0; r < table.row_count(); ++r) {
+    const bool empty1 = table.cell(r, c1).empty();
+    const bool empty2 = table.cell(r, c2).empty();
+    if (empty1 && empty2) continue;
+    if (empty1 != empty2) {
+      const std::size_t empty = empty1 ? c1 : c2;
+      const std::size_t full = empty1 ? c2 : c1;
+      throw InputError(table.location(r, empty),
+                       "column '" + table.column_names()[empty] + "' is empty where '" +
+                           table.column_names()[full] +
+                           "' has a value; paired columns need equal lengths");
+    }
+    x1.push_back(table.number(r, c1));
+    x2.push_back(table.number(r, c2));
+  }
+  return {paired_t_test(x1, x2, spec.options), spec.column1, spec.column2};
+}
+
+TableTTestResult two_groups_from_table(const DataTable& table, const TTestSpec& spec) {
+  const std::size_t g = table.require_column(spec.groups);
+  const std::vector<double> y = table.numbers(spec.dv);
+  const std::vector<std::string> labels = table.texts(spec.groups);
+  std::vector<std::string> levels;
+  for (const auto& l : labels) {
+    if (std::find(levels.begin(), levels.end(), l) == levels.end()) levels.push_back(l);
+  }
+  if (levels.size() != 2) {
+    std::string list;
+    for (const auto& l : levels) list += (list.empty() ? "" : ", ") + l;
+    throw InputError(table.header_location(g),
+                     "column '" + spec.groups + "' has " + std::to_string(levels.size()) +
+                         (levels.size() == 1 ? " group (" : " groups (") + list +
+                         "); an independent t-test compares exactly two");
+  }
+  std::vector<double> x1, x2;
+  for (std::size_t r = 0; r < y.size(); ++r) (labels[r] == levels[0] ? x1 : x2).push_back(y[r]);
+  const TTestResult result = spec.kind == TTestKind::welch ? welch_t_test(x1, x2, spec.options)
+                                                           : student_t_test(x1, x2, spec.options);
+  return {result, levels[0], levels[1]};
+}
+
+}  // namespace
+
+TableTTestResult t_test(const DataTable& table, const TTestSpec& spec) {
+  if (table.row_count() == 0) {
+    throw InputError(SourceLocation{table.source_name(), {}, {}}, "no data rows after the header");
+  }
+  try {
+    switch (spec.kind) {
+      case TTestKind::paired:
+        return paired_from_table(table, spec);
+      case TTestKind::one_sample:
+        return {one_sample_t_test(table.numbers(spec.dv), spec.mu, spec.options), spec.dv, "mu"};
+      case TTestKind::student:
+      case TTestKind::welch:
+        return two_groups_from_table(table, spec);
+    }
+  } catch (const Error& e) {
+    if (!e.location().file.empty()) throw;
+    throw InputError(SourceLocation{table.source_name(), {}, {}}, e.message());
+  }
+  throw InputError("unknown t-test kind");
 }
 
 }  // namespace persuade::analysis

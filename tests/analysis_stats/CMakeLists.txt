@@ -1,3 +1,4 @@
+find_package(nlohmann_json REQUIRED)
 persuade_test(analysis_stats_tests
   SOURCES
     table_test.cpp
@@ -8,5 +9,5 @@ persuade_test(analysis_stats_tests
     power_test.cpp
     correction_test.cpp
     stats_cli_test.cpp
-  LIBS persuade::analysis
+  LIBS persuade::analysis nlohmann_json::nlohmann_json
   LABELS analysis stats)

@@ -17,6 +17,8 @@
 #include <string>
 #include <string_view>
 
+#include "persuade/analysis/table.hpp"
+
 namespace persuade::analysis {
 
 enum class Alternative { two_sided, less, greater };
@@ -62,5 +64,26 @@ TTestResult student_t_test(std::span<const double> x1, std::span<const double> x
 /// Welch's unequal-variance test; each group ≥ 2 values.
 TTestResult welch_t_test(std::span<const double> x1, std::span<const double> x2,
                          const TTestOptions& options = {});
+
+/// A t-test on the columns of a DataTable.
+///   paired:     column1, column2 (wide format, one pair per row; rows where
+///               both cells are empty are skipped, one empty cell is an error)
+///   one_sample: dv, mu
+///   student / welch: dv split by the two levels of `groups` (group 1 = the
+///               level that appears first in the file)
+struct TTestSpec {
+  TTestKind kind = TTestKind::paired;
+  std::string column1, column2;
+  std::string dv, groups;
+  double mu = 0;
+  TTestOptions options;
+};
+struct TableTTestResult {
+  TTestResult result;
+  std::string label1, label2;  ///< column names (paired), group levels, or dv and "mu"
+};
+/// Errors name the file, line and column (e.g. "data.csv:7:3: column 'b' is
+/// empty where 'a' has a value; paired columns need equal lengths").
+TableTTestResult t_test(const DataTable& table, const TTestSpec& spec);
 
 }  // namespace persuade::analysis
