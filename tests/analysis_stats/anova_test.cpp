@@ -3,6 +3,8 @@
 // tests/data/stats: Rscript r_reference/anova_reference.R; output in anova_reference.out); each
 // constant is R's value printed with %.17g. Types: anova(lm) = Type I, car::Anova(type=2),
 // car::Anova(type=3) with options(contrasts = c("contr.sum", "contr.poly")).
+// statsmodels 0.13.5 anova_lm (typ 1/2/3, Sum contrasts) agrees with R to
+// ~1e-13 relative (r_reference/statsmodels_check.py and .out).
 #include <string>
 #include <vector>
 
