@@ -2,3 +2,4 @@
 add_subdirectory(core)
 add_subdirectory(app)
 add_subdirectory(protocols)
+add_subdirectory(analysis_stats)
