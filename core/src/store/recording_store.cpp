@@ -1,0 +1,737 @@
+#include "persuade/core/store/recording_store.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <functional>
+#include <future>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "persuade/core/error.hpp"
+#include "persuade/core/store/fault_injection.hpp"
+#include "persuade/core/store/store_reader.hpp"
+#include "persuade/core/text.hpp"
+#include "persuade/core/version.hpp"
+#include "sqlite.hpp"
+
+namespace persuade::store {
+namespace fs = std::filesystem;
+using detail::Database;
+using detail::SqliteFailure;
+using detail::Statement;
+
+namespace {
+
+using SteadyTime = std::chrono::steady_clock::time_point;
+
+std::int64_t unix_now_s() {
+  return std::chrono::duration_cast<std::chrono::seconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t unix_now_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Errors that mean the file or the disk is failing, not that one request was
+// wrong: they end the store's writing life.
+bool is_storage_failure(int code) {
+  switch (code & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_CORRUPT:
+    case SQLITE_NOMEM:
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_PROTOCOL:
+    case SQLITE_NOTADB:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_PERM:
+      return true;
+    default:
+      return false;
+  }
+}
+
+void validate_subject_code(const fs::path& path, const std::string& code) {
+  const bool ok = !code.empty() && code.size() <= 64 &&
+                  code.find_first_not_of(
+                      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                      "0123456789-_") == std::string::npos;
+  if (!ok) {
+    detail::throw_input(path, "subject code '" + code +
+                                  "' must be 1 to 64 letters, digits, '-' or '_' (a pseudonym)");
+  }
+}
+
+const char* choose_vfs(const StoreOptions& options, std::string& storage) {
+  if (!options.vfs.empty()) {
+    if (options.vfs == fault::kFaultyVfsName) fault::register_faulty_vfs();
+    storage = options.vfs;
+    return storage.c_str();
+  }
+  if (const char* limit = std::getenv(fault::kWriteLimitEnv); limit && *limit) {
+    const auto bytes = text::parse_int(limit);
+    if (!bytes) {
+      throw InputError(std::string(fault::kWriteLimitEnv) + ": expected a number of bytes, got '" +
+                       limit + "'");
+    }
+    fault::register_faulty_vfs();
+    fault::set_write_limit(*bytes);
+    storage = fault::kFaultyVfsName;
+    return storage.c_str();
+  }
+  return nullptr;
+}
+
+void configure_writer(const Database& db) {
+  // WAL: readers never block the writer and a crash leaves committed
+  // transactions intact. synchronous=FULL: every commit (10-20 per second)
+  // syncs the WAL, so the 100 ms bound also holds across power loss, not only
+  // a killed process; the fsync happens on the writer thread only.
+  if (db.query_text("PRAGMA journal_mode = WAL") != "wal") {
+    detail::throw_run(db.path(),
+                      "cannot switch the store to WAL mode (file system without "
+                      "shared memory support?)");
+  }
+  db.exec("PRAGMA synchronous = FULL");
+  db.exec("PRAGMA foreign_keys = ON");
+  sqlite3_busy_timeout(db.handle(), 5000);
+}
+
+struct QueuedSample {
+  std::int64_t session_id;
+  GazeSample sample;
+};
+
+struct QueuedMessage {
+  std::int64_t session_id;
+  std::optional<std::int64_t> trial_id;
+  Message message;
+};
+
+struct Task {
+  std::function<void(const Database&)> body;
+  std::promise<void> done;
+  std::exception_ptr error;
+};
+
+}  // namespace
+
+struct RecordingStore::Impl {
+  fs::path path;
+  StudyInfo study;
+  StoreOptions options;
+  std::string vfs_name;
+  Database db;  // owned by the writer thread once it runs
+
+  mutable std::mutex mutex;
+  std::condition_variable wake;
+  std::vector<QueuedSample> samples;
+  std::vector<QueuedMessage> messages;
+  std::vector<std::shared_ptr<Task>> tasks;
+  bool stopping = false;
+  bool closed = false;
+  std::string failure;  // first storage failure, "" while healthy
+  std::atomic<bool> has_failed{false};
+  std::atomic<std::int64_t> dropped{0};
+  WriterStats stats;  // under mutex
+  std::thread writer;
+
+  std::unique_ptr<Statement> insert_sample;
+  std::unique_ptr<Statement> insert_message;
+
+  void start() {
+    insert_sample = std::make_unique<Statement>(
+        db,
+        "INSERT OR IGNORE INTO sample(session_id, idx, device_time_us, host_time_us, raw_x, raw_y, "
+        "x_px, y_px, pupil, flags) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    insert_message = std::make_unique<Statement>(
+        db,
+        "INSERT INTO message(session_id, trial_id, device_time_us, host_time_us, text) "
+        "VALUES (?, ?, ?, ?, ?)");
+    writer = std::thread([this] { writer_loop(); });
+  }
+
+  RunError failure_error() const {
+    return RunError(SourceLocation{path.string(), {}, {}},
+                    "cannot write recording store (" + failure +
+                        "); everything committed before the failure is kept");
+  }
+
+  // Runs `body` on the writer thread inside the next transaction and waits
+  // until that transaction is committed.
+  void run(std::function<void(const Database&)> body) {
+    auto task = std::make_shared<Task>();
+    task->body = std::move(body);
+    auto done = task->done.get_future();
+    {
+      std::lock_guard lock(mutex);
+      if (!failure.empty()) throw failure_error();
+      if (stopping) {
+        throw RunError(SourceLocation{path.string(), {}, {}}, "recording store is closed");
+      }
+      tasks.push_back(task);
+    }
+    wake.notify_one();
+    done.get();
+  }
+
+  bool accept_streamed(std::size_t n) {
+    if (has_failed.load(std::memory_order_relaxed) || stopping ||
+        samples.size() + messages.size() + n > options.queue_capacity) {
+      dropped.fetch_add(static_cast<std::int64_t>(n), std::memory_order_relaxed);
+      return false;
+    }
+    return true;
+  }
+
+  void writer_loop() {
+    const auto interval = std::chrono::milliseconds(std::max(1, options.commit_interval_ms));
+    std::vector<QueuedSample> batch_samples;
+    std::vector<QueuedMessage> batch_messages;
+    std::vector<std::shared_ptr<Task>> batch_tasks;
+    SteadyTime last_commit = std::chrono::steady_clock::now();
+    for (;;) {
+      bool stop = false;
+      {
+        std::unique_lock lock(mutex);
+        wake.wait_until(lock, last_commit + interval, [&] { return stopping || !tasks.empty(); });
+        batch_samples.swap(samples);
+        batch_messages.swap(messages);
+        batch_tasks.swap(tasks);
+        stop = stopping;
+      }
+      last_commit = std::chrono::steady_clock::now();
+      if (!batch_samples.empty() || !batch_messages.empty() || !batch_tasks.empty()) {
+        write_batch(batch_samples, batch_messages, batch_tasks);
+      }
+      batch_samples.clear();
+      batch_messages.clear();
+      batch_tasks.clear();
+      if (stop) break;
+    }
+  }
+
+  void write_batch(const std::vector<QueuedSample>& batch_samples,
+                   const std::vector<QueuedMessage>& batch_messages,
+                   const std::vector<std::shared_ptr<Task>>& batch_tasks) {
+    if (has_failed.load()) {
+      fail_tasks(batch_tasks);
+      dropped.fetch_add(static_cast<std::int64_t>(batch_samples.size() + batch_messages.size()));
+      return;
+    }
+    const auto started = std::chrono::steady_clock::now();
+    try {
+      db.exec("BEGIN IMMEDIATE");
+      for (const auto& q : batch_samples) write_sample(q);
+      for (const auto& q : batch_messages) write_message(q);
+      for (const auto& task : batch_tasks) run_task(*task);
+      db.exec("COMMIT");
+    } catch (const SqliteFailure& f) {
+      if (!sqlite3_get_autocommit(db.handle())) {
+        try {
+          db.exec("ROLLBACK");
+        } catch (const SqliteFailure&) {
+          // The connection is unusable either way; the failure below says why.
+        }
+      }
+      {
+        std::lock_guard lock(mutex);
+        failure = f.message;
+        has_failed.store(true);
+      }
+      fail_tasks(batch_tasks);
+      dropped.fetch_add(static_cast<std::int64_t>(batch_samples.size() + batch_messages.size()));
+      return;
+    }
+    const double elapsed_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
+    {
+      std::lock_guard lock(mutex);
+      stats.samples_committed += static_cast<std::int64_t>(batch_samples.size());
+      stats.messages_committed += static_cast<std::int64_t>(batch_messages.size());
+      stats.transactions += 1;
+      stats.max_batch = std::max<std::int64_t>(
+          stats.max_batch, static_cast<std::int64_t>(batch_samples.size() + batch_messages.size()));
+      stats.max_commit_ms = std::max(stats.max_commit_ms, elapsed_ms);
+    }
+    for (const auto& task : batch_tasks) {
+      if (task->error) {
+        task->done.set_exception(task->error);
+      } else {
+        task->done.set_value();
+      }
+    }
+  }
+
+  void write_sample(const QueuedSample& q) {
+    const GazeSample& s = q.sample;
+    insert_sample->bind(1, q.session_id)
+        .bind(2, s.index)
+        .bind(3, s.device_time_us)
+        .bind(4, s.host_time_us)
+        .bind(5, s.raw_x)
+        .bind(6, s.raw_y)
+        .bind(7, s.x_px)
+        .bind(8, s.y_px)
+        .bind(9, s.pupil)
+        .bind(10, static_cast<std::int64_t>(s.flags));
+    insert_sample->run();
+  }
+
+  void write_message(const QueuedMessage& q) {
+    insert_message->bind(1, q.session_id)
+        .bind(2, q.trial_id)
+        .bind(3, q.message.device_time_us)
+        .bind(4, q.message.host_time_us)
+        .bind(5, q.message.text);
+    insert_message->run();
+  }
+
+  // One request inside the batch's transaction, in a savepoint so that a
+  // rejected request (duplicate subject, ...) undoes only itself.
+  void run_task(Task& task) {
+    db.exec("SAVEPOINT request");
+    try {
+      task.body(db);
+      db.exec("RELEASE request");
+    } catch (const SqliteFailure& f) {
+      if (is_storage_failure(f.code)) throw;
+      db.exec("ROLLBACK TO request");
+      db.exec("RELEASE request");
+      task.error = std::make_exception_ptr(InputError(SourceLocation{path.string(), {}, {}},
+                                                      "rejected by the store (" + f.message + ")"));
+    } catch (...) {
+      db.exec("ROLLBACK TO request");
+      db.exec("RELEASE request");
+      task.error = std::current_exception();
+    }
+  }
+
+  void fail_tasks(const std::vector<std::shared_ptr<Task>>& batch_tasks) {
+    const RunError error = failure_error();
+    for (const auto& task : batch_tasks) task->done.set_exception(std::make_exception_ptr(error));
+  }
+
+  void stop_writer() {
+    {
+      std::lock_guard lock(mutex);
+      if (closed) return;
+      stopping = true;
+      closed = true;
+    }
+    wake.notify_one();
+    if (writer.joinable()) writer.join();
+    insert_sample.reset();
+    insert_message.reset();
+    db = Database();  // closes; the last connection checkpoints the WAL
+  }
+};
+
+// --- opening ---------------------------------------------------------------
+
+RecordingStore::RecordingStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+RecordingStore::~RecordingStore() {
+  if (impl_) impl_->stop_writer();
+}
+
+namespace {
+
+void create_schema(const fs::path& temp, const StudyInfo& study) {
+  Database db(temp, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  db.exec("BEGIN");
+  db.exec(detail::kSchemaSql);
+  Statement insert(
+      db,
+      "INSERT INTO study(id, name, protocol_hash, protocol_version, program_version, "
+      "seeds, created_unix_s, display, protocol_text) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.bind(1, study.name)
+      .bind(2, study.protocol_hash)
+      .bind(3, study.protocol_version)
+      .bind(4, study.program_version)
+      .bind(5, detail::encode_seeds(study.seeds))
+      .bind(6, study.created_unix_s)
+      .bind(7, study.display.to_string())
+      .bind(8, study.protocol_text);
+  insert.run();
+  db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
+  db.exec("COMMIT");
+  if (db.query_text("PRAGMA journal_mode = WAL") != "wal") {
+    throw SqliteFailure{SQLITE_ERROR, "cannot switch to WAL mode"};
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<RecordingStore> RecordingStore::create(const fs::path& path, StudyInfo study,
+                                                       StoreOptions options) {
+  std::error_code ec;
+  if (fs::exists(path, ec)) detail::throw_input(path, "recording store already exists");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) {
+    detail::throw_input(path, "cannot create recording store (No such file or directory)");
+  }
+  if (study.created_unix_s == 0) study.created_unix_s = unix_now_s();
+  if (study.program_version.empty()) study.program_version = std::string(persuade::version());
+  // Build the file under a temporary name and rename it into place, so a
+  // crash during creation never leaves a half-made store under the real name.
+  fs::path temp = path;
+  temp += ".creating-" + std::to_string(::getpid());
+  try {
+    create_schema(temp, study);
+  } catch (const SqliteFailure& f) {
+    fs::remove(temp, ec);
+    detail::throw_run(path, "cannot create recording store (" + f.message + ")");
+  }
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    detail::throw_run(path, "cannot create recording store (" + ec.message() + ")");
+  }
+  return open(path, std::move(options));
+}
+
+std::unique_ptr<RecordingStore> RecordingStore::open(const fs::path& path, StoreOptions options) {
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->options = std::move(options);
+  const char* vfs = choose_vfs(impl->options, impl->vfs_name);
+  impl->db = detail::open_existing_store(path, false, detail::Integrity::quick, vfs);
+  try {
+    configure_writer(impl->db);
+    impl->study = detail::read_study(impl->db);
+    impl->start();
+  } catch (const SqliteFailure& f) {
+    detail::throw_run(path, "cannot open recording store for writing (" + f.message + ")");
+  }
+  return std::unique_ptr<RecordingStore>(new RecordingStore(std::move(impl)));
+}
+
+std::unique_ptr<RecordingStore> RecordingStore::open_or_create(const fs::path& path,
+                                                               StudyInfo study,
+                                                               StoreOptions options) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return create(path, std::move(study), std::move(options));
+  {
+    // Compare through a read-only connection so a mismatching store is not
+    // touched at all.
+    const StoreReader reader(path, IntegrityCheck::quick);
+    const StudyInfo& stored = reader.study();
+    if (stored.protocol_hash != study.protocol_hash ||
+        stored.protocol_version != study.protocol_version) {
+      detail::throw_input(
+          path, "store was recorded with protocol version " + stored.protocol_version + " (hash " +
+                    stored.protocol_hash.substr(0, 12) + "), the protocol is version " +
+                    study.protocol_version + " (hash " + study.protocol_hash.substr(0, 12) + ")");
+    }
+  }
+  return open(path, std::move(options));
+}
+
+// --- accessors ---------------------------------------------------------------
+
+const fs::path& RecordingStore::path() const {
+  return impl_->path;
+}
+const StudyInfo& RecordingStore::study() const {
+  return impl_->study;
+}
+bool RecordingStore::failed() const {
+  return impl_->has_failed.load();
+}
+
+WriterStats RecordingStore::stats() const {
+  std::lock_guard lock(impl_->mutex);
+  WriterStats s = impl_->stats;
+  s.dropped = impl_->dropped.load();
+  return s;
+}
+
+// --- metadata ----------------------------------------------------------------
+
+namespace {
+
+bool exists(const Database& db, const char* sql, const std::string& key) {
+  Statement s(db, sql);
+  s.bind(1, key);
+  return s.step();
+}
+
+bool exists(const Database& db, const char* sql, std::int64_t key) {
+  Statement s(db, sql);
+  s.bind(1, key);
+  return s.step();
+}
+
+void require_subject(const Database& db, const std::string& code) {
+  if (!exists(db, "SELECT 1 FROM subject WHERE code = ?", code)) {
+    detail::throw_input(db.path(), "subject '" + code + "' does not exist");
+  }
+}
+
+void require_session(const Database& db, std::int64_t id) {
+  if (!exists(db, "SELECT 1 FROM session WHERE id = ?", id)) {
+    detail::throw_input(db.path(), "session " + std::to_string(id) + " does not exist");
+  }
+}
+
+}  // namespace
+
+void RecordingStore::add_subject(const SubjectRecord& subject) {
+  validate_subject_code(impl_->path, subject.code);
+  impl_->run([&](const Database& db) {
+    if (exists(db, "SELECT 1 FROM subject WHERE code = ?", subject.code)) {
+      detail::throw_input(db.path(), "subject '" + subject.code + "' already exists");
+    }
+    Statement s(db,
+                "INSERT INTO subject(code, status, exclusion_reason, order_index, fields, "
+                "created_unix_s) VALUES (?, ?, ?, ?, ?, ?)");
+    s.bind(1, subject.code)
+        .bind(2, to_string(subject.status))
+        .bind(3, subject.exclusion_reason)
+        .bind(4, subject.order_index)
+        .bind(5, detail::encode_fields(subject.fields))
+        .bind(6, subject.created_unix_s != 0 ? subject.created_unix_s : unix_now_s());
+    s.run();
+  });
+}
+
+void RecordingStore::set_subject_status(const std::string& code, SubjectStatus status,
+                                        const std::string& reason) {
+  impl_->run([&](const Database& db) {
+    require_subject(db, code);
+    Statement s(db, "UPDATE subject SET status = ?, exclusion_reason = ? WHERE code = ?");
+    s.bind(1, to_string(status)).bind(2, reason).bind(3, code);
+    s.run();
+  });
+}
+
+std::int64_t RecordingStore::begin_session(SessionRecord session) {
+  std::int64_t id = 0;
+  impl_->run([&](const Database& db) {
+    require_subject(db, session.subject_code);
+    if (session.number == 0) {
+      Statement next(db, "SELECT coalesce(max(number), 0) + 1 FROM session WHERE subject_code = ?");
+      next.bind(1, session.subject_code);
+      next.step();
+      session.number = next.column_int(0);
+    }
+    Statement s(db,
+                "INSERT INTO session(subject_code, number, tracker_uri, sampling_rate_hz, "
+                "recorded_eye, started_unix_ms, ended_unix_ms) VALUES (?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, session.subject_code)
+        .bind(2, session.number)
+        .bind(3, session.tracker_uri)
+        .bind(4, session.sampling_rate_hz)
+        .bind(5, session.recorded_eye)
+        .bind(6, session.started_unix_ms != 0 ? session.started_unix_ms : unix_now_ms())
+        .bind(7, session.ended_unix_ms != 0 ? std::optional<std::int64_t>(session.ended_unix_ms)
+                                            : std::nullopt);
+    s.run();
+    id = db.last_insert_id();
+  });
+  return id;
+}
+
+void RecordingStore::end_session(std::int64_t session_id) {
+  impl_->run([&](const Database& db) {
+    require_session(db, session_id);
+    Statement s(db, "UPDATE session SET ended_unix_ms = ? WHERE id = ?");
+    s.bind(1, unix_now_ms()).bind(2, session_id);
+    s.run();
+  });
+}
+
+std::int64_t RecordingStore::add_calibration(const CalibrationRecord& c) {
+  std::int64_t id = 0;
+  impl_->run([&](const Database& db) {
+    require_session(db, c.session_id);
+    Statement s(db,
+                "INSERT INTO calibration(session_id, device_time_us, model, coefficients_x, "
+                "coefficients_y, mean_residual_px, max_residual_px) VALUES (?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, c.session_id)
+        .bind(2, c.device_time_us)
+        .bind(3, c.model)
+        .bind(4, detail::encode_doubles(c.coefficients_x))
+        .bind(5, detail::encode_doubles(c.coefficients_y))
+        .bind(6, c.mean_residual_px)
+        .bind(7, c.max_residual_px);
+    s.run();
+    id = db.last_insert_id();
+    Statement p(db,
+                "INSERT INTO calibration_point(calibration_id, point_index, target_x_px, "
+                "target_y_px, raw_x, raw_y, fitted_x_px, fitted_y_px, residual_px, samples_used) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      const CalibrationPoint& q = c.points[i];
+      p.bind(1, id)
+          .bind(2, static_cast<std::int64_t>(i))
+          .bind(3, q.target_x_px)
+          .bind(4, q.target_y_px)
+          .bind(5, q.raw_x)
+          .bind(6, q.raw_y)
+          .bind(7, q.fitted_x_px)
+          .bind(8, q.fitted_y_px)
+          .bind(9, q.residual_px)
+          .bind(10, q.samples_used);
+      p.run();
+    }
+  });
+  return id;
+}
+
+std::int64_t RecordingStore::add_validation(const ValidationRecord& v) {
+  std::int64_t id = 0;
+  impl_->run([&](const Database& db) {
+    require_session(db, v.session_id);
+    Statement s(db,
+                "INSERT INTO validation(session_id, calibration_id, device_time_us, threshold_px, "
+                "passed) VALUES (?, ?, ?, ?, ?)");
+    s.bind(1, v.session_id)
+        .bind(2, v.calibration_id)
+        .bind(3, v.device_time_us)
+        .bind(4, v.threshold_px)
+        .bind(5, v.passed);
+    s.run();
+    id = db.last_insert_id();
+    Statement p(db,
+                "INSERT INTO validation_point(validation_id, seq, point_index, attempt, "
+                "target_x_px, target_y_px, accuracy_px, accuracy_deg, precision_rms_s2s_px, "
+                "precision_rms_s2s_deg, precision_sd_px, precision_sd_deg, data_loss, passed) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    for (std::size_t i = 0; i < v.points.size(); ++i) {
+      const ValidationPoint& q = v.points[i];
+      p.bind(1, id)
+          .bind(2, static_cast<std::int64_t>(i))
+          .bind(3, q.point_index)
+          .bind(4, q.attempt)
+          .bind(5, q.target_x_px)
+          .bind(6, q.target_y_px)
+          .bind(7, q.accuracy_px)
+          .bind(8, q.accuracy_deg)
+          .bind(9, q.precision_rms_s2s_px)
+          .bind(10, q.precision_rms_s2s_deg)
+          .bind(11, q.precision_sd_px)
+          .bind(12, q.precision_sd_deg)
+          .bind(13, q.data_loss)
+          .bind(14, q.passed);
+      p.run();
+    }
+  });
+  return id;
+}
+
+std::int64_t RecordingStore::begin_trial(TrialRecord t) {
+  std::int64_t id = 0;
+  impl_->run([&](const Database& db) {
+    require_subject(db, t.subject_code);
+    require_session(db, t.session_id);
+    if (t.attempt == 0) {
+      Statement next(db,
+                     "SELECT coalesce(max(attempt), 0) + 1 FROM trial WHERE subject_code = ? AND "
+                     "position = ?");
+      next.bind(1, t.subject_code).bind(2, t.position);
+      next.step();
+      t.attempt = static_cast<int>(next.column_int(0));
+    }
+    Statement s(db,
+                "INSERT INTO trial(subject_code, session_id, position, image_set, method, region, "
+                "filler, image, stimulus_path, stimulus_sha256, roi_mask_path, roi_mask_sha256, "
+                "placement_x_px, placement_y_px, placement_width_px, placement_height_px, "
+                "onset_device_us, offset_device_us, attempt, status, dropped_frames) VALUES "
+                "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, t.subject_code)
+        .bind(2, t.session_id)
+        .bind(3, t.position)
+        .bind(4, t.image_set)
+        .bind(5, to_string(t.method))
+        .bind(6, t.region)
+        .bind(7, t.filler)
+        .bind(8, t.image)
+        .bind(9, t.stimulus_path)
+        .bind(10, t.stimulus_sha256)
+        .bind(11, t.roi_mask_path)
+        .bind(12, t.roi_mask_sha256)
+        .bind(13, t.placement.x_px)
+        .bind(14, t.placement.y_px)
+        .bind(15, t.placement.width_px)
+        .bind(16, t.placement.height_px)
+        .bind(17, t.onset_device_us)
+        .bind(18, t.offset_device_us)
+        .bind(19, t.attempt)
+        .bind(20, to_string(t.status))
+        .bind(21, t.dropped_frames);
+    s.run();
+    id = db.last_insert_id();
+  });
+  return id;
+}
+
+void RecordingStore::finish_trial(std::int64_t trial_id, TimeUs offset_device_us,
+                                  TrialStatus status, std::int64_t dropped_frames) {
+  impl_->run([&](const Database& db) {
+    Statement s(
+        db, "UPDATE trial SET offset_device_us = ?, status = ?, dropped_frames = ? WHERE id = ?");
+    s.bind(1, offset_device_us)
+        .bind(2, to_string(status))
+        .bind(3, dropped_frames)
+        .bind(4, trial_id);
+    s.run();
+    if (db.changes() == 0) {
+      detail::throw_input(db.path(), "trial " + std::to_string(trial_id) + " does not exist");
+    }
+  });
+}
+
+void RecordingStore::set_trial_status(std::int64_t trial_id, TrialStatus status) {
+  impl_->run([&](const Database& db) {
+    Statement s(db, "UPDATE trial SET status = ? WHERE id = ?");
+    s.bind(1, to_string(status)).bind(2, trial_id);
+    s.run();
+    if (db.changes() == 0) {
+      detail::throw_input(db.path(), "trial " + std::to_string(trial_id) + " does not exist");
+    }
+  });
+}
+
+// --- streaming -----------------------------------------------------------------
+
+void RecordingStore::record_sample(std::int64_t session_id, const GazeSample& sample) {
+  std::lock_guard lock(impl_->mutex);
+  if (impl_->accept_streamed(1)) impl_->samples.push_back({session_id, sample});
+}
+
+void RecordingStore::record_samples(std::int64_t session_id, std::span<const GazeSample> samples) {
+  std::lock_guard lock(impl_->mutex);
+  if (!impl_->accept_streamed(samples.size())) return;
+  for (const GazeSample& s : samples) impl_->samples.push_back({session_id, s});
+}
+
+void RecordingStore::record_message(std::int64_t session_id, const Message& message,
+                                    std::optional<std::int64_t> trial_id) {
+  std::lock_guard lock(impl_->mutex);
+  if (impl_->accept_streamed(1)) impl_->messages.push_back({session_id, trial_id, message});
+}
+
+void RecordingStore::flush() {
+  impl_->run([](const Database&) {});
+}
+
+void RecordingStore::close() {
+  impl_->stop_writer();
+  std::lock_guard lock(impl_->mutex);
+  if (!impl_->failure.empty()) throw impl_->failure_error();
+}
+
+}  // namespace persuade::store

@@ -1,0 +1,9 @@
+add_library(persuade_store_fixture STATIC store_fixture.cpp)
+target_include_directories(persuade_store_fixture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(persuade_store_fixture PUBLIC persuade::core PRIVATE persuade_warnings)
+
+persuade_test(store_tests
+  SOURCES
+    store_roundtrip_test.cpp
+  LIBS persuade::core persuade_store_fixture
+  LABELS store)
