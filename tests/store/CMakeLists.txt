@@ -1,9 +1,18 @@
+find_package(SQLite3 REQUIRED)
+
 add_library(persuade_store_fixture STATIC store_fixture.cpp)
 target_include_directories(persuade_store_fixture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(persuade_store_fixture PUBLIC persuade::core PRIVATE persuade_warnings)
 
 persuade_test(store_tests
   SOURCES
+    store_errors_test.cpp
     store_roundtrip_test.cpp
-  LIBS persuade::core persuade_store_fixture
+  LIBS persuade::core persuade_store_fixture SQLite::SQLite3
   LABELS store)
+
+# Forks and kills child processes; kept apart so it can run on its own.
+persuade_test(store_crash_tests
+  SOURCES store_crash_test.cpp
+  LIBS persuade::core persuade_store_fixture
+  LABELS store crash)

@@ -224,9 +224,11 @@ struct RecordingStore::Impl {
   void write_batch(const std::vector<QueuedSample>& batch_samples,
                    const std::vector<QueuedMessage>& batch_messages,
                    const std::vector<std::shared_ptr<Task>>& batch_tasks) {
+    // Count what is lost before waking the waiting callers, so that what
+    // they read in stats() is already final.
     if (has_failed.load()) {
-      fail_tasks(batch_tasks);
       dropped.fetch_add(static_cast<std::int64_t>(batch_samples.size() + batch_messages.size()));
+      fail_tasks(batch_tasks);
       return;
     }
     const auto started = std::chrono::steady_clock::now();
@@ -249,8 +251,8 @@ struct RecordingStore::Impl {
         failure = f.message;
         has_failed.store(true);
       }
-      fail_tasks(batch_tasks);
       dropped.fetch_add(static_cast<std::int64_t>(batch_samples.size() + batch_messages.size()));
+      fail_tasks(batch_tasks);
       return;
     }
     const double elapsed_ms =
