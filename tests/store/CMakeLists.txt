@@ -1,4 +1,6 @@
 find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 add_library(persuade_store_fixture STATIC store_fixture.cpp)
 target_include_directories(persuade_store_fixture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -7,8 +9,10 @@ target_link_libraries(persuade_store_fixture PUBLIC persuade::core PRIVATE persu
 persuade_test(store_tests
   SOURCES
     store_errors_test.cpp
+    store_export_test.cpp
     store_roundtrip_test.cpp
-  LIBS persuade::core persuade_store_fixture SQLite::SQLite3
+  LIBS persuade::core persuade_store_fixture SQLite::SQLite3 ZLIB::ZLIB
+    nlohmann_json::nlohmann_json
   LABELS store)
 
 # Forks and kills child processes; kept apart so it can run on its own.

@@ -336,7 +336,17 @@ struct RecordingStore::Impl {
     if (writer.joinable()) writer.join();
     insert_sample.reset();
     insert_message.reset();
-    db = Database();  // closes; the last connection checkpoints the WAL
+    // A closed store rests in rollback-journal mode: read-only openers
+    // (exports, the analysis) then need no -wal/-shm files beside it. This
+    // needs exclusive access; with a reader attached it fails and the file
+    // simply stays in WAL mode, which is equally safe.
+    if (!has_failed.load()) {
+      try {
+        db.exec("PRAGMA journal_mode = DELETE");
+      } catch (const SqliteFailure&) {
+      }
+    }
+    db = Database();
   }
 };
 
@@ -369,9 +379,6 @@ void create_schema(const fs::path& temp, const StudyInfo& study) {
   insert.run();
   db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
   db.exec("COMMIT");
-  if (db.query_text("PRAGMA journal_mode = WAL") != "wal") {
-    throw SqliteFailure{SQLITE_ERROR, "cannot switch to WAL mode"};
-  }
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #pragma once
 // The writing side of the recording store: one SQLite file per study, WAL
-// journal, synchronous=FULL, written by one writer thread.
+// journal while open (switched back to a rollback journal on a clean close,
+// so readers of a closed store create no side files), synchronous=FULL,
+// written by one writer thread.
 //
 // Guarantees (tested in tests/store/):
 //  - Samples and messages handed to record_*() are committed by the writer

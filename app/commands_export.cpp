@@ -1,0 +1,80 @@
+// persuade export bids|csv STORE -o DIR: wiring only; the exporters live in
+// core/src/store/.
+#include <iostream>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "persuade/core/store/export.hpp"
+
+namespace persuade::app {
+namespace {
+
+struct ExportArgs {
+  std::string store;
+  std::string out;
+  bool json = false;
+  bool quiet = false;
+};
+
+void add_common_options(CLI::App* cmd, ExportArgs& args) {
+  cmd->add_option("STORE", args.store, "Recording store (.persuade SQLite file)")->required();
+  cmd->add_option("-o,--output", args.out,
+                  "Output folder (must not exist, or be empty); written atomically")
+      ->required();
+  cmd->add_flag("--json", args.json, "Print the summary as one JSON object on stdout");
+  cmd->add_flag("-q,--quiet", args.quiet, "No progress line on stderr");
+}
+
+void print_summary(const char* format, const ExportArgs& args, const store::ExportSummary& s) {
+  if (args.json) {
+    print_json({{"format", format},
+                {"store", args.store},
+                {"output", args.out},
+                {"subjects", s.subjects},
+                {"trials", s.trials},
+                {"samples", s.samples},
+                {"messages", s.messages},
+                {"files", s.files}});
+    return;
+  }
+  std::cout << "exported " << s.subjects << " subjects, " << s.trials << " trials, " << s.samples
+            << " samples, " << s.messages << " messages to " << args.out << " (" << format << ", "
+            << s.files << " files)\n";
+}
+
+}  // namespace
+
+void register_export_commands(CLI::App& root) {
+  auto* group = root.add_subcommand("export", "Export a recording store (BIDS eye tracking, CSV)");
+  group->require_subcommand(1);
+
+  auto bids_args = std::make_shared<ExportArgs>();
+  auto bids_options = std::make_shared<store::BidsExportOptions>();
+  auto* bids = group->add_subcommand(
+      "bids", "BIDS >= 1.11 eye-tracking dataset: one run per complete trial (docs/store.md)");
+  add_common_options(bids, *bids_args);
+  bids->add_option("--task", bids_options->task_label, "BIDS task label (letters and digits)")
+      ->capture_default_str();
+  bids->add_flag("--include-excluded", bids_options->include_excluded_subjects,
+                 "Also export subjects excluded at validation");
+  bids->callback([bids_args, bids_options] {
+    auto progress = make_terminal_progress(bids_args->quiet || bids_args->json);
+    const auto summary =
+        store::export_bids(bids_args->store, bids_args->out, *bids_options, progress.get());
+    print_summary("bids", *bids_args, summary);
+  });
+
+  auto csv_args = std::make_shared<ExportArgs>();
+  auto* csv = group->add_subcommand(
+      "csv",
+      "Long-format CSV (subjects, sessions, trials, samples, messages, calibration, "
+      "validation) for R / pandas / JASP");
+  add_common_options(csv, *csv_args);
+  csv->callback([csv_args] {
+    auto progress = make_terminal_progress(csv_args->quiet || csv_args->json);
+    const auto summary = store::export_csv(csv_args->store, csv_args->out, progress.get());
+    print_summary("csv", *csv_args, summary);
+  });
+}
+
+}  // namespace persuade::app
