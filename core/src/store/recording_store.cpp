@@ -92,7 +92,7 @@ const char* choose_vfs(const StoreOptions& options, std::string& storage) {
   return nullptr;
 }
 
-void configure_writer(const Database& db) {
+void configure_writer(const Database& db, Durability durability) {
   // WAL: readers never block the writer and a crash leaves committed
   // transactions intact. synchronous=FULL: every commit (10-20 per second)
   // syncs the WAL, so the 100 ms bound also holds across power loss, not only
@@ -102,7 +102,8 @@ void configure_writer(const Database& db) {
                       "cannot switch the store to WAL mode (file system without "
                       "shared memory support?)");
   }
-  db.exec("PRAGMA synchronous = FULL");
+  db.exec(durability == Durability::full ? "PRAGMA synchronous = FULL"
+                                         : "PRAGMA synchronous = NORMAL");
   db.exec("PRAGMA foreign_keys = ON");
   sqlite3_busy_timeout(db.handle(), 5000);
 }
@@ -418,7 +419,7 @@ std::unique_ptr<RecordingStore> RecordingStore::open(const fs::path& path, Store
   const char* vfs = choose_vfs(impl->options, impl->vfs_name);
   impl->db = detail::open_existing_store(path, false, detail::Integrity::quick, vfs);
   try {
-    configure_writer(impl->db);
+    configure_writer(impl->db, impl->options.durability);
     impl->study = detail::read_study(impl->db);
     impl->start();
   } catch (const SqliteFailure& f) {

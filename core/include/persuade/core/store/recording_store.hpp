@@ -33,6 +33,12 @@
 
 namespace persuade::store {
 
+/// How commits reach the disk. full (default): every commit fsyncs the WAL,
+/// so the 100 ms bound also holds across power loss / OS crash. normal: the
+/// WAL is synced only at checkpoints; a killed process still loses nothing
+/// committed, but power loss may undo the last commits (never corrupts).
+enum class Durability { full, normal };
+
 struct StoreOptions {
   /// Longest time a queued sample waits before its transaction commits.
   int commit_interval_ms = 50;
@@ -43,6 +49,7 @@ struct StoreOptions {
   /// (fault_injection.hpp) is used when PERSUADE_STORE_FAULT_WRITE_LIMIT is
   /// set in the environment and this is empty.
   std::string vfs;
+  Durability durability = Durability::full;
 };
 
 struct WriterStats {
