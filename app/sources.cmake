@@ -3,3 +3,4 @@
 target_sources(persuade PRIVATE main.cpp cli_support.cpp commands_version.cpp)
 target_sources(persuade PRIVATE commands_protocol.cpp)
 target_sources(persuade PRIVATE commands_stats.cpp)
+target_sources(persuade PRIVATE commands_export.cpp)
