@@ -58,19 +58,19 @@ void for_each_valid_triangle(const Vertices& V, const Faces& F, Visit&& visit) {
 Eigen::SparseMatrix<double> cotangent_laplacian(const Vertices& V, const Faces& F) {
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(static_cast<std::size_t>(F.rows()) * 12);
-  for_each_valid_triangle(
-      V, F, [&](Eigen::Index f, const Eigen::Vector3d*, const TriangleCotangents& t) {
-        for (int k = 0; k < 3; ++k) {
-          // The angle at corner k is opposite the edge (k+1, k+2).
-          const int i = F(f, (k + 1) % 3);
-          const int j = F(f, (k + 2) % 3);
-          const double w = 0.5 * t.cot[k];
-          entries.emplace_back(i, j, w);
-          entries.emplace_back(j, i, w);
-          entries.emplace_back(i, i, -w);
-          entries.emplace_back(j, j, -w);
-        }
-      });
+  for_each_valid_triangle(V, F,
+                          [&](Eigen::Index f, const Eigen::Vector3d*, const TriangleCotangents& t) {
+                            for (int k = 0; k < 3; ++k) {
+                              // The angle at corner k is opposite the edge (k+1, k+2).
+                              const int i = F(f, (k + 1) % 3);
+                              const int j = F(f, (k + 2) % 3);
+                              const double w = 0.5 * t.cot[k];
+                              entries.emplace_back(i, j, w);
+                              entries.emplace_back(j, i, w);
+                              entries.emplace_back(i, i, -w);
+                              entries.emplace_back(j, j, -w);
+                            }
+                          });
   Eigen::SparseMatrix<double> L(V.rows(), V.rows());
   L.setFromTriplets(entries.begin(), entries.end());
   return L;

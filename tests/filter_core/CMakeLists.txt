@@ -5,6 +5,7 @@ persuade_test(filter_core_tests
     curvature_test.cpp
     neighbors_test.cpp
     subdivision_test.cpp
+    saliency_test.cpp
   LIBS persuade::filter
   LABELS filter)
 if(TARGET OpenMeshCore)

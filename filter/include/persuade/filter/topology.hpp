@@ -1,0 +1,29 @@
+#pragma once
+// Vertex adjacency (1-rings) of a triangle mesh.
+//
+// Thread safety: pure functions; a built VertexAdjacency is immutable.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "persuade/filter/mesh.hpp"
+
+namespace persuade::filter {
+
+/// The 1-ring of every vertex: neighbors(v) lists each vertex sharing an
+/// edge with v once, in ascending index order.
+struct VertexAdjacency {
+  std::vector<std::int64_t> offsets;  ///< #V + 1
+  std::vector<int> indices;
+
+  std::span<const int> neighbors(Eigen::Index v) const {
+    const auto begin = offsets[static_cast<std::size_t>(v)];
+    const auto end = offsets[static_cast<std::size_t>(v) + 1];
+    return {indices.data() + begin, static_cast<std::size_t>(end - begin)};
+  }
+};
+
+///   F  #F by 3 indices into [0, vertex_count)
+VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count);
+
+}  // namespace persuade::filter

@@ -1,0 +1,36 @@
+#include "persuade/filter/topology.hpp"
+
+#include <algorithm>
+
+namespace persuade::filter {
+
+VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count) {
+  const auto n = static_cast<std::size_t>(vertex_count);
+  std::vector<std::int64_t> degree(n + 1, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) degree[static_cast<std::size_t>(F(f, k)) + 1] += 2;
+  for (std::size_t v = 1; v <= n; ++v) degree[v] += degree[v - 1];
+  std::vector<int> all(static_cast<std::size_t>(degree[n]));
+  std::vector<std::int64_t> fill(degree.begin(), degree.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const auto v = static_cast<std::size_t>(F(f, k));
+      all[static_cast<std::size_t>(fill[v]++)] = F(f, (k + 1) % 3);
+      all[static_cast<std::size_t>(fill[v]++)] = F(f, (k + 2) % 3);
+    }
+  }
+  VertexAdjacency adjacency;
+  adjacency.offsets.assign(n + 1, 0);
+  adjacency.indices.reserve(all.size() / 2);
+  for (std::size_t v = 0; v < n; ++v) {
+    const auto begin = all.begin() + degree[v];
+    const auto end = all.begin() + degree[v + 1];
+    std::sort(begin, end);
+    const auto last = std::unique(begin, end);
+    adjacency.indices.insert(adjacency.indices.end(), begin, last);
+    adjacency.offsets[v + 1] = static_cast<std::int64_t>(adjacency.indices.size());
+  }
+  return adjacency;
+}
+
+}  // namespace persuade::filter
