@@ -1,0 +1,392 @@
+// persuade tracker list | emulate | record | calibrate
+#include <signal.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "persuade/core/atomic_output.hpp"
+#include "persuade/core/display.hpp"
+#include "persuade/core/error.hpp"
+#include "persuade/core/text.hpp"
+#include "persuade/tracker/calibration.hpp"
+#include "persuade/tracker/emulator.hpp"
+#include "persuade/tracker/port.hpp"
+#include "persuade/tracker/recording.hpp"
+#include "persuade/tracker/sim.hpp"
+#include "persuade/tracker/tracker.hpp"
+
+namespace persuade::app {
+namespace {
+
+using nlohmann::json;
+namespace tr = persuade::tracker;
+
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+void on_signal(int) { g_interrupted.store(true); }
+
+/// SIGINT/SIGTERM end the command's loop cleanly (outputs are committed).
+void catch_interrupts() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::string hex4(int v) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%04x", v);
+  return buf;
+}
+
+// ---- list ----
+
+void run_list(bool as_json) {
+  const auto ports = tr::list_serial_ports();
+  const auto usb = tr::list_usb_devices();
+  if (as_json) {
+    json j;
+    j["ports"] = json::array();
+    for (const auto& p : ports) {
+      json e{{"path", p.path}, {"description", p.description}, {"transport", p.transport}};
+      if (p.usb_vendor_id) e["usb_vendor_id"] = hex4(*p.usb_vendor_id);
+      if (p.usb_product_id) e["usb_product_id"] = hex4(*p.usb_product_id);
+      if (!p.usb_manufacturer.empty()) e["usb_manufacturer"] = p.usb_manufacturer;
+      if (!p.usb_product.empty()) e["usb_product"] = p.usb_product;
+      if (!p.usb_serial.empty()) e["usb_serial"] = p.usb_serial;
+      j["ports"].push_back(e);
+    }
+    j["usb_devices"] = json::array();
+    for (const auto& d : usb) {
+      j["usb_devices"].push_back({{"vendor_id", hex4(d.vendor_id)},
+                                  {"product_id", hex4(d.product_id)},
+                                  {"bus", d.bus},
+                                  {"address", d.address}});
+    }
+    j["usb_hotplug"] = tr::usb_hotplug_supported();
+    print_json(j);
+    return;
+  }
+  std::cout << "serial ports: " << ports.size() << '\n';
+  for (const auto& p : ports) {
+    std::cout << "  " << p.path << "  " << p.transport;
+    if (p.usb_vendor_id && p.usb_product_id) {
+      std::cout << "  usb " << hex4(*p.usb_vendor_id) << ':' << hex4(*p.usb_product_id);
+    }
+    if (!p.description.empty()) std::cout << "  " << p.description;
+    std::cout << '\n';
+  }
+  std::cout << "usb devices: " << usb.size() << '\n';
+  for (const auto& d : usb) {
+    std::cout << "  bus " << d.bus << " address " << d.address << "  " << hex4(d.vendor_id) << ':'
+              << hex4(d.product_id) << '\n';
+  }
+  std::cout << "usb hot-plug: " << (tr::usb_hotplug_supported() ? "supported" : "not supported")
+            << '\n';
+}
+
+// ---- emulate ----
+
+struct EmulateOptions {
+  std::string link;
+  double rate = 60;
+  int baud = 115200;
+  std::string gaze;
+  double seconds = 0;
+  std::string faults;
+  int sequence_word = -1;
+  int words = 3;
+  std::uint64_t seed = 1;
+  double noise_px = 0;
+  bool no_wait = false;
+  bool json = false;
+};
+
+json emulator_summary_json(const tr::EmulatorSummary& s, const std::string& link) {
+  return {{"pty", s.pty_path},
+          {"link", link},
+          {"started", s.started},
+          {"records_generated", s.records_generated},
+          {"records_sent", s.records_sent},
+          {"records_truncated", s.records_truncated},
+          {"records_stalled", s.records_stalled},
+          {"records_during_hangup", s.records_during_hangup},
+          {"garbage_bytes", s.garbage_bytes},
+          {"garbage_runs", s.garbage_runs},
+          {"hangups", s.hangups},
+          {"bytes_dropped", s.bytes_dropped}};
+}
+
+
+void run_emulate(const EmulateOptions& o) {
+  tr::EmulatorConfig c;
+  c.link = o.link;
+  c.rate_hz = o.rate;
+  c.baud = o.baud;
+  c.seconds = o.seconds;
+  c.faults = tr::FaultPlan::parse(o.faults);
+  c.sequence_word = o.sequence_word;
+  c.word_count = o.words;
+  c.seed = o.seed;
+  c.noise_px = o.noise_px;
+  c.wait_for_start = !o.no_wait;
+  if (!o.gaze.empty()) c.gaze = tr::ScriptedGaze::load(o.gaze);
+  if (o.seconds < 0) throw InputError("--seconds: must not be negative");
+  SteadyClock clock;
+  tr::Emulator emulator(c, clock);
+  if (!o.json) {
+    std::cout << "pty " << emulator.pty_path() << "\nlink " << o.link << '\n' << std::flush;
+  }
+  catch_interrupts();
+  std::thread watcher([&] {
+    while (!g_interrupted.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    emulator.request_stop();
+  });
+  const tr::EmulatorSummary s = emulator.run();
+  g_interrupted.store(true);
+  watcher.join();
+  if (o.json) {
+    print_json(emulator_summary_json(s, o.link));
+    return;
+  }
+  std::cout << "records_sent " << s.records_sent << "\nrecords_truncated " << s.records_truncated
+            << "\nrecords_stalled " << s.records_stalled << "\nrecords_during_hangup "
+            << s.records_during_hangup << "\ngarbage_bytes " << s.garbage_bytes << "\ngarbage_runs "
+            << s.garbage_runs << "\nhangups " << s.hangups << "\nbytes_dropped " << s.bytes_dropped
+            << '\n';
+}
+
+// ---- record ----
+
+struct RecordOptions {
+  std::string uri;
+  double seconds = 0;
+  std::string output;
+  std::string calibration;
+  bool json = false;
+};
+
+void run_record(const RecordOptions& o) {
+  if (!(o.seconds > 0)) throw InputError("--seconds: must be positive");
+  std::optional<tr::QuadraticMap> map;
+  std::string calibration_json;
+  if (!o.calibration.empty()) {
+    calibration_json = read_file(o.calibration);
+    map = tr::QuadraticMap::from_json(calibration_json, SourceLocation{o.calibration, {}, {}});
+    calibration_json = map->to_json();
+  }
+  SteadyClock clock;
+  tr::TrackerOptions options;
+  options.clock = &clock;
+  auto tracker = tr::open_tracker(o.uri, options);
+  const tr::Capabilities caps = tracker->capabilities();
+  AtomicOutput output(o.output);
+  tr::RecordingHeader header{o.uri, caps.nominal_rate_hz, caps.format, calibration_json};
+  tr::TsvRecordingWriter writer(output.stream(), header);
+  catch_interrupts();
+  tracker->start();
+  const TimeUs started = clock.now_us();
+  const TimeUs end = started + static_cast<TimeUs>(std::llround(o.seconds * 1e6));
+  std::vector<tr::TrackerSample> buffer(4096);
+  std::int64_t rows = 0;
+  TimeUs first_host = -1, last_host = -1;
+  std::optional<RunError> failure;
+  auto drain = [&] {
+    for (;;) {
+      const std::size_t n = tracker->pull(buffer);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (map) tr::apply_calibration(*map, buffer[i]);
+        writer.write(buffer[i]);
+        if (first_host < 0) first_host = buffer[i].gaze.host_time_us;
+        last_host = buffer[i].gaze.host_time_us;
+      }
+      rows += static_cast<std::int64_t>(n);
+      for (const auto& m : tracker->pull_messages()) writer.write(m);
+      if (n < buffer.size()) return;
+    }
+  };
+  try {
+    while (clock.now_us() < end && !g_interrupted.load() && !tracker->finished()) {
+      drain();
+      clock.sleep_until_us(clock.now_us() + 2'000);
+    }
+    tracker->stop();
+    drain();
+  } catch (const RunError& e) {
+    // Keep what was recorded, then report the failure.
+    failure = e;
+    output.stream() << "# error\t" << e.what() << '\n';
+  }
+  tracker->stop();
+  output.commit();
+  const tr::TrackerStats st = tracker->stats();
+  const double span_s = last_host > first_host ? (last_host - first_host) * 1e-6 : 0.0;
+  const double rate = span_s > 0 ? (static_cast<double>(rows) - 1) / span_s : 0.0;
+  json j{{"output", o.output},
+         {"records", rows},
+         {"rate_hz", rate},
+         {"nominal_rate_hz", caps.nominal_rate_hz},
+         {"parse_losses", st.parse_losses()},
+         {"short_records", st.short_records},
+         {"garbage_bytes", st.garbage_bytes},
+         {"garbage_runs", st.garbage_runs},
+         {"suspected_drops", st.suspected_drops},
+         {"sequence_missing", st.sequence_missing},
+         {"lost_track", st.track_lost},
+         {"reconnects", st.reconnects},
+         {"disconnected_s", static_cast<double>(st.disconnected_us) * 1e-6},
+         {"queue_overflows", st.queue_overflows}};
+  if (failure) throw *failure;
+  if (o.json) {
+    print_json(j);
+    return;
+  }
+  for (const auto& [key, value] : j.items()) std::cout << key << ' ' << value.dump() << '\n';
+}
+
+// ---- calibrate ----
+
+struct CalibrateOptions {
+  std::string uri;
+  std::string display;
+  std::uint64_t seed = 1;
+  double accept_px = 30;
+  int max_attempts = 3;
+  std::string dense_offset;
+  std::string output;
+  bool realtime = false;
+  bool json = false;
+};
+
+void run_calibrate(const CalibrateOptions& o) {
+  if (!text::starts_with_ci(o.uri, "sim:")) {
+    throw InputError("calibrate: only sim: trackers can be calibrated headless (got '" + o.uri +
+                     "'); real subjects calibrate through 'persuade run'");
+  }
+  tr::CalibrationConfig config;
+  if (!o.display.empty()) config.display = DisplayGeometry::parse(o.display);
+  config.validation_seed = o.seed;
+  config.accept_px = o.accept_px;
+  config.max_attempts = o.max_attempts;
+  if (!(o.accept_px > 0)) throw InputError("--accept-px: must be positive");
+  if (o.max_attempts < 1) throw InputError("--max-attempts: must be at least 1");
+  tr::ScreenPoint offset{};
+  if (!o.dense_offset.empty()) {
+    const auto v = text::require_doubles(o.dense_offset, 2, "--dense-offset-px");
+    offset = {v[0], v[1]};
+  }
+  ManualClock manual;
+  SteadyClock steady;
+  Clock& clock = o.realtime ? static_cast<Clock&>(steady) : static_cast<Clock&>(manual);
+  const auto eye = std::make_shared<tr::SteerableGaze>(
+      tr::ScreenPoint{config.display.width_px / 2.0, config.display.height_px / 2.0});
+  tr::TrackerOptions options;
+  options.clock = &clock;
+  options.sim_gaze = eye;
+  auto tracker = tr::open_tracker(o.uri, options);
+  config.rate_hz = tracker->capabilities().nominal_rate_hz;
+  tracker->start();
+  tr::CalibrationSession session(config, tracker.get());
+  tr::HeadlessRunOptions run;
+  run.aim = [offset](const tr::CalibrationStatus& st) {
+    tr::ScreenPoint p = st.target;
+    if (st.phase == tr::CalibrationPhase::dense_points) {
+      p.x_px += offset.x_px;
+      p.y_px += offset.y_px;
+    }
+    return p;
+  };
+  tr::run_headless_calibration(session, *tracker, *eye, clock, run);
+  tracker->stop();
+  const tr::CalibrationResult& r = session.result();
+  const std::string result_json = r.to_json(config.display);
+  if (!o.output.empty()) write_file_atomically(o.output, result_json + "\n");
+  if (o.json) {
+    print_json(json::parse(result_json));
+  } else {
+    std::printf("attempts %d\n", r.attempts);
+    std::printf("dense residual mean %.2f px, max %.2f px (%.3f deg)\n", r.mean_residual_px,
+                r.max_residual_px, r.max_residual_deg);
+    std::printf("%-5s %9s %9s %9s %9s %9s %9s %6s %s\n", "point", "target_x", "target_y", "acc_px",
+                "acc_deg", "s2s_deg", "sd_deg", "loss", "ok");
+    for (const auto& v : r.validation) {
+      std::printf("%-5d %9.1f %9.1f %9.2f %9.3f %9.3f %9.3f %6.3f %s\n", v.index + 1,
+                  v.target.x_px, v.target.y_px, v.accuracy_px, v.accuracy_deg, v.rms_s2s_deg,
+                  v.sd_deg, v.data_loss, v.passed ? "yes" : "NO");
+    }
+    std::printf("validation mean %.2f px (%.3f deg), max %.2f px (%.3f deg)\n", r.mean_accuracy_px,
+                r.mean_accuracy_deg, r.max_accuracy_px, r.max_accuracy_deg);
+    std::printf("%s\n", r.accepted ? "accepted" : ("excluded: " + r.exclusion_reason).c_str());
+  }
+  if (!r.accepted) throw ExitRequest{1};
+}
+
+}  // namespace
+
+void register_tracker_commands(CLI::App& root) {
+  auto* group = root.add_subcommand("tracker", "Eye tracker: list ports, emulate, record, calibrate");
+  group->require_subcommand(1);
+
+  auto* list = group->add_subcommand("list", "List serial ports and USB devices");
+  static bool list_json = false;
+  list->add_flag("--json", list_json, "Print one JSON object");
+  list->callback([] { run_list(list_json); });
+
+  static EmulateOptions em;
+  auto* emulate = group->add_subcommand("emulate", "Run an ISCAN emulator on a pseudo-terminal");
+  emulate->add_option("--link", em.link, "Symlink to create, pointing at the pty")->required();
+  emulate->add_option("--rate", em.rate, "Records per second")->capture_default_str();
+  emulate->add_option("--baud", em.baud, "Baud rate (a pty ignores it)")->capture_default_str();
+  emulate->add_option("--gaze", em.gaze, "Gaze script TSV (time_ms, x_px, y_px)");
+  emulate->add_option("--seconds", em.seconds, "Stream length after the start byte (0 = until stopped)")
+      ->capture_default_str();
+  emulate->add_option("--faults", em.faults,
+                      "garbage=P,truncate=P,stall=DUR@TIME,hangup[=DUR]@TIME");
+  emulate->add_option("--sequence-word", em.sequence_word,
+                      "Word carrying the record counter mod 16384");
+  emulate->add_option("--words", em.words, "Words per record (x, y, pupil, then zeros)")
+      ->capture_default_str();
+  emulate->add_option("--noise-px", em.noise_px, "Eye noise SD per axis, screen px")
+      ->capture_default_str();
+  emulate->add_option("--seed", em.seed, "Random seed")->capture_default_str();
+  emulate->add_flag("--no-wait-start", em.no_wait, "Stream without waiting for the start byte");
+  emulate->add_flag("--json", em.json, "Print the summary as one JSON object");
+  emulate->callback([] { run_emulate(em); });
+
+  static RecordOptions rec;
+  auto* record = group->add_subcommand("record", "Record samples from a tracker to TSV");
+  record->add_option("uri", rec.uri, "Tracker URI (iscan:PATH?..., sim:..., replay:FILE)")->required();
+  record->add_option("--seconds", rec.seconds, "How long to record")->required();
+  record->add_option("-o,--output", rec.output, "Output TSV")->required();
+  record->add_option("--calibration", rec.calibration, "Calibration JSON (from tracker calibrate)");
+  record->add_flag("--json", rec.json, "Print the summary as one JSON object");
+  record->callback([] { run_record(rec); });
+
+  static CalibrateOptions cal;
+  auto* calibrate = group->add_subcommand(
+      "calibrate", "Run calibration + validation headless against a sim: tracker");
+  calibrate->add_option("uri", cal.uri, "sim: tracker URI, e.g. sim:?noise_px=6")->required();
+  calibrate->add_option("--display", cal.display, "Display geometry (default: the paper's)");
+  calibrate->add_option("--seed", cal.seed, "Validation point seed")->capture_default_str();
+  calibrate->add_option("--accept-px", cal.accept_px, "Every validation point within this")
+      ->capture_default_str();
+  calibrate->add_option("--max-attempts", cal.max_attempts, "Calibrations before exclusion")
+      ->capture_default_str();
+  calibrate->add_option("--dense-offset-px", cal.dense_offset,
+                        "X,Y: the virtual subject looks this far off the 13 dense points");
+  calibrate->add_option("-o,--output", cal.output, "Write the result JSON here");
+  calibrate->add_flag("--realtime", cal.realtime, "Run on the steady clock instead of instantly");
+  calibrate->add_flag("--json", cal.json, "Print the result as one JSON object");
+  calibrate->callback([] { run_calibrate(cal); });
+}
+
+}  // namespace persuade::app
