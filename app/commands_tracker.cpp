@@ -31,7 +31,9 @@ namespace tr = persuade::tracker;
 std::atomic<bool> g_interrupted{false};
 static_assert(std::atomic<bool>::is_always_lock_free);
 
-void on_signal(int) { g_interrupted.store(true); }
+void on_signal(int) {
+  g_interrupted.store(true);
+}
 
 /// SIGINT/SIGTERM end the command's loop cleanly (outputs are committed).
 void catch_interrupts() {
@@ -125,7 +127,6 @@ json emulator_summary_json(const tr::EmulatorSummary& s, const std::string& link
           {"hangups", s.hangups},
           {"bytes_dropped", s.bytes_dropped}};
 }
-
 
 void run_emulate(const EmulateOptions& o) {
   tr::EmulatorConfig c;
@@ -227,7 +228,8 @@ void run_record(const RecordOptions& o) {
     output.stream() << "# error\t" << e.what() << '\n';
   }
   tracker->stop();
-  output.commit();
+  // A run that failed before recording anything leaves no file.
+  if (rows > 0 || !failure) output.commit();
   const tr::TrackerStats st = tracker->stats();
   const double span_s = last_host > first_host ? (last_host - first_host) * 1e-6 : 0.0;
   const double rate = span_s > 0 ? (static_cast<double>(rows) - 1) / span_s : 0.0;
@@ -319,9 +321,9 @@ void run_calibrate(const CalibrateOptions& o) {
     std::printf("%-5s %9s %9s %9s %9s %9s %9s %6s %s\n", "point", "target_x", "target_y", "acc_px",
                 "acc_deg", "s2s_deg", "sd_deg", "loss", "ok");
     for (const auto& v : r.validation) {
-      std::printf("%-5d %9.1f %9.1f %9.2f %9.3f %9.3f %9.3f %6.3f %s\n", v.index + 1,
-                  v.target.x_px, v.target.y_px, v.accuracy_px, v.accuracy_deg, v.rms_s2s_deg,
-                  v.sd_deg, v.data_loss, v.passed ? "yes" : "NO");
+      std::printf("%-5d %9.1f %9.1f %9.2f %9.3f %9.3f %9.3f %6.3f %s\n", v.index + 1, v.target.x_px,
+                  v.target.y_px, v.accuracy_px, v.accuracy_deg, v.rms_s2s_deg, v.sd_deg,
+                  v.data_loss, v.passed ? "yes" : "NO");
     }
     std::printf("validation mean %.2f px (%.3f deg), max %.2f px (%.3f deg)\n", r.mean_accuracy_px,
                 r.mean_accuracy_deg, r.max_accuracy_px, r.max_accuracy_deg);
@@ -333,7 +335,8 @@ void run_calibrate(const CalibrateOptions& o) {
 }  // namespace
 
 void register_tracker_commands(CLI::App& root) {
-  auto* group = root.add_subcommand("tracker", "Eye tracker: list ports, emulate, record, calibrate");
+  auto* group =
+      root.add_subcommand("tracker", "Eye tracker: list ports, emulate, record, calibrate");
   group->require_subcommand(1);
 
   auto* list = group->add_subcommand("list", "List serial ports and USB devices");
@@ -347,7 +350,9 @@ void register_tracker_commands(CLI::App& root) {
   emulate->add_option("--rate", em.rate, "Records per second")->capture_default_str();
   emulate->add_option("--baud", em.baud, "Baud rate (a pty ignores it)")->capture_default_str();
   emulate->add_option("--gaze", em.gaze, "Gaze script TSV (time_ms, x_px, y_px)");
-  emulate->add_option("--seconds", em.seconds, "Stream length after the start byte (0 = until stopped)")
+  emulate
+      ->add_option("--seconds", em.seconds,
+                   "Stream length after the start byte (0 = until stopped)")
       ->capture_default_str();
   emulate->add_option("--faults", em.faults,
                       "garbage=P,truncate=P,stall=DUR@TIME,hangup[=DUR]@TIME");
@@ -364,7 +369,8 @@ void register_tracker_commands(CLI::App& root) {
 
   static RecordOptions rec;
   auto* record = group->add_subcommand("record", "Record samples from a tracker to TSV");
-  record->add_option("uri", rec.uri, "Tracker URI (iscan:PATH?..., sim:..., replay:FILE)")->required();
+  record->add_option("uri", rec.uri, "Tracker URI (iscan:PATH?..., sim:..., replay:FILE)")
+      ->required();
   record->add_option("--seconds", rec.seconds, "How long to record")->required();
   record->add_option("-o,--output", rec.output, "Output TSV")->required();
   record->add_option("--calibration", rec.calibration, "Calibration JSON (from tracker calibrate)");

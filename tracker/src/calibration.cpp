@@ -89,7 +89,8 @@ QuadraticMap QuadraticMap::from_json(std::string_view text, const SourceLocation
     for (const char* key : {"cx", "cy"}) {
       const auto& a = j.at(key);
       if (!a.is_array() || a.size() != 6) fail(std::string("\"") + key + "\" must have 6 numbers");
-      for (int k = 0; k < 6; ++k) (key[1] == 'x' ? m.cx : m.cy)[k] = a[static_cast<std::size_t>(k)].get<double>();
+      for (int k = 0; k < 6; ++k)
+        (key[1] == 'x' ? m.cx : m.cy)[k] = a[static_cast<std::size_t>(k)].get<double>();
     }
   } catch (const json::exception& e) {
     fail(std::string("missing or mistyped field (") + e.what() + ")");
@@ -98,7 +99,8 @@ QuadraticMap QuadraticMap::from_json(std::string_view text, const SourceLocation
   return m;
 }
 
-QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw, std::span<const ScreenPoint> screen) {
+QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw,
+                               std::span<const ScreenPoint> screen) {
   const auto n = static_cast<Eigen::Index>(raw.size());
   if (raw.size() != screen.size() || n < 6) {
     throw RunError("calibration fit needs at least 6 point pairs, got " + std::to_string(n));
@@ -112,7 +114,8 @@ QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw, std::span<const
   m.centre_x = sx / static_cast<double>(n);
   m.centre_y = sy / static_cast<double>(n);
   double spread = 0;
-  for (const auto& p : raw) spread = std::max({spread, std::fabs(p.x_px - m.centre_x), std::fabs(p.y_px - m.centre_y)});
+  for (const auto& p : raw)
+    spread = std::max({spread, std::fabs(p.x_px - m.centre_x), std::fabs(p.y_px - m.centre_y)});
   m.scale = spread > 0 ? spread : 1.0;
   Eigen::MatrixXd a(n, 6);
   Eigen::VectorXd bx(n), by(n);
@@ -126,8 +129,9 @@ QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw, std::span<const
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   if (qr.rank() < 6) {
-    throw RunError("calibration fit is degenerate: the tracker reported nearly the same position "
-                   "for different points");
+    throw RunError(
+        "calibration fit is degenerate: the tracker reported nearly the same position "
+        "for different points");
   }
   const Eigen::VectorXd px = qr.solve(bx), py = qr.solve(by);
   for (int k = 0; k < 6; ++k) {
@@ -156,11 +160,16 @@ void apply_calibration(const QuadraticMap& map, TrackerSample& sample) {
 
 std::string_view phase_name(CalibrationPhase phase) {
   switch (phase) {
-    case CalibrationPhase::tracker_points: return "tracker_points";
-    case CalibrationPhase::dense_points: return "dense_points";
-    case CalibrationPhase::validation: return "validation";
-    case CalibrationPhase::accepted: return "accepted";
-    case CalibrationPhase::excluded: return "excluded";
+    case CalibrationPhase::tracker_points:
+      return "tracker_points";
+    case CalibrationPhase::dense_points:
+      return "dense_points";
+    case CalibrationPhase::validation:
+      return "validation";
+    case CalibrationPhase::accepted:
+      return "accepted";
+    case CalibrationPhase::excluded:
+      return "excluded";
   }
   return "?";
 }
@@ -170,10 +179,14 @@ std::string_view phase_name(CalibrationPhase phase) {
 CalibrationSession::CalibrationSession(CalibrationConfig config, Tracker* tracker)
     : config_(std::move(config)), tracker_(tracker) {
   const auto& d = config_.display;
-  if (config_.tracker_points.empty()) config_.tracker_points = tracker_five_points(d.width_px, d.height_px);
-  if (config_.dense_points.empty()) config_.dense_points = dense_thirteen_points(d.width_px, d.height_px);
-  if (config_.dense_points.size() < 6) throw InputError("calibration: at least 6 dense points are needed");
-  if (config_.validation_count < 1) throw InputError("calibration: at least 1 validation point is needed");
+  if (config_.tracker_points.empty())
+    config_.tracker_points = tracker_five_points(d.width_px, d.height_px);
+  if (config_.dense_points.empty())
+    config_.dense_points = dense_thirteen_points(d.width_px, d.height_px);
+  if (config_.dense_points.size() < 6)
+    throw InputError("calibration: at least 6 dense points are needed");
+  if (config_.validation_count < 1)
+    throw InputError("calibration: at least 1 validation point is needed");
   if (!(config_.rate_hz > 0)) throw InputError("calibration: rate must be positive");
   validation_points_ = random_validation_points(d.width_px, d.height_px, config_.validation_count,
                                                 config_.validation_seed);
@@ -239,7 +252,8 @@ void CalibrationSession::show(CalibrationPhase phase, int index, TimeUs now_us) 
       status_.points_total = static_cast<int>(validation_points_.size());
       status_.target = validation_points_[static_cast<std::size_t>(index)];
       break;
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -286,8 +300,9 @@ CalibrationSession::Window CalibrationSession::window_for_click() const {
   }
   // Sample slots in the closed window [from, click]; never fewer than seen.
   const double slots =
-      click_us_ >= from ? std::floor(static_cast<double>(click_us_ - from) * 1e-6 * config_.rate_hz + 1e-9) + 1
-                        : 0.0;
+      click_us_ >= from
+          ? std::floor(static_cast<double>(click_us_ - from) * 1e-6 * config_.rate_hz + 1e-9) + 1
+          : 0.0;
   w.expected = std::max(slots, static_cast<double>(w.usable.size()) + w.unusable);
   return w;
 }
@@ -310,7 +325,8 @@ void CalibrationSession::point_unusable(int usable, int needed) {
 
 void CalibrationSession::finish_point() {
   const Window w = window_for_click();
-  const int needed = std::max(3, static_cast<int>(std::ceil(config_.min_usable_fraction * w.expected)));
+  const int needed =
+      std::max(3, static_cast<int>(std::ceil(config_.min_usable_fraction * w.expected)));
   if (static_cast<int>(w.usable.size()) < needed) {
     point_unusable(static_cast<int>(w.usable.size()), needed);
     return;
@@ -372,7 +388,8 @@ void CalibrationSession::fit_and_start_validation() {
   for (auto& r : result_.dense) {
     r.fitted = result_.fit->apply(r.raw_mean.x_px, r.raw_mean.y_px);
     r.residual_px = std::hypot(r.fitted.x_px - r.target.x_px, r.fitted.y_px - r.target.y_px);
-    r.residual_deg = d.angle_between_deg(r.fitted.x_px, r.fitted.y_px, r.target.x_px, r.target.y_px);
+    r.residual_deg =
+        d.angle_between_deg(r.fitted.x_px, r.fitted.y_px, r.target.x_px, r.target.y_px);
     sum += r.residual_px;
     result_.max_residual_px = std::max(result_.max_residual_px, r.residual_px);
     result_.max_residual_deg = std::max(result_.max_residual_deg, r.residual_deg);
@@ -384,7 +401,8 @@ void CalibrationSession::fit_and_start_validation() {
     result_.validation[i].target = validation_points_[i];
   }
   validation_queue_.clear();
-  for (int i = 0; i < static_cast<int>(validation_points_.size()); ++i) validation_queue_.push_back(i);
+  for (int i = 0; i < static_cast<int>(validation_points_.size()); ++i)
+    validation_queue_.push_back(i);
   first_validation_pass_ = true;
   status_.points_done = 0;
   show(CalibrationPhase::validation, validation_queue_.front(), click_us_);
@@ -407,7 +425,8 @@ void CalibrationSession::finish_validation_point(const Window& w) {
     var_deg += std::pow(d.angle_between_deg(px[i].x_px, px[i].y_px, mean.x_px, mean.y_px), 2);
     if (i > 0) {
       s2s_px += std::pow(px[i].x_px - px[i - 1].x_px, 2) + std::pow(px[i].y_px - px[i - 1].y_px, 2);
-      s2s_deg += std::pow(d.angle_between_deg(px[i].x_px, px[i].y_px, px[i - 1].x_px, px[i - 1].y_px), 2);
+      s2s_deg +=
+          std::pow(d.angle_between_deg(px[i].x_px, px[i].y_px, px[i - 1].x_px, px[i - 1].y_px), 2);
     }
   }
   const auto n = static_cast<double>(px.size());
@@ -474,8 +493,8 @@ void CalibrationSession::fail_attempt(const std::string& reason) {
   if (status_.attempt >= config_.max_attempts) {
     result_.excluded = true;
     result_.accepted = false;
-    result_.exclusion_reason = "calibration failed " + std::to_string(status_.attempt) +
-                               " times; last: " + reason;
+    result_.exclusion_reason =
+        "calibration failed " + std::to_string(status_.attempt) + " times; last: " + reason;
     status_.phase = CalibrationPhase::excluded;
     status_.waiting_for_samples = false;
     status_.message = result_.exclusion_reason;
@@ -483,19 +502,22 @@ void CalibrationSession::fail_attempt(const std::string& reason) {
   }
   const TimeUs now = std::max(click_us_, latest_time_us_);
   restart(now);
-  status_.message = "attempt " + std::to_string(status_.attempt - 1) + " failed (" + reason +
-                    "); starting again";
+  status_.message =
+      "attempt " + std::to_string(status_.attempt - 1) + " failed (" + reason + "); starting again";
 }
 
 void CalibrationSession::redo_point(int index) {
   if (index < 0 || index >= static_cast<int>(validation_points_.size())) {
-    throw InputError("calibration: validation point " + std::to_string(index) + " does not exist (0.." +
-                     std::to_string(validation_points_.size() - 1) + ")");
+    throw InputError("calibration: validation point " + std::to_string(index) +
+                     " does not exist (0.." + std::to_string(validation_points_.size() - 1) + ")");
   }
-  if (status_.phase != CalibrationPhase::validation && status_.phase != CalibrationPhase::accepted) {
+  if (status_.phase != CalibrationPhase::validation &&
+      status_.phase != CalibrationPhase::accepted) {
     throw InputError("calibration: points can be redone only during or after validation");
   }
-  if (std::find(validation_queue_.begin(), validation_queue_.end(), index) != validation_queue_.end()) return;
+  if (std::find(validation_queue_.begin(), validation_queue_.end(), index) !=
+      validation_queue_.end())
+    return;
   validation_queue_.push_back(index);
   if (status_.phase == CalibrationPhase::accepted) {
     result_.accepted = false;
@@ -563,7 +585,8 @@ void run_headless_calibration(CalibrationSession& session, Tracker& tracker, Ste
       const std::size_t n = tracker.pull(buffer);
       if (n == 0) break;
       for (std::size_t i = 0; i < n; ++i) {
-        last_time = std::max(last_time, host ? buffer[i].gaze.host_time_us : buffer[i].gaze.device_time_us);
+        last_time =
+            std::max(last_time, host ? buffer[i].gaze.host_time_us : buffer[i].gaze.device_time_us);
       }
       session.add_samples(std::span<const TrackerSample>(buffer.data(), n));
     }

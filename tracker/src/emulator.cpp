@@ -35,8 +35,8 @@ TimeUs parse_duration_us(std::string_view s, std::string_view item) {
   }
   const auto v = text::parse_double(number);
   if (scale == 0 || !v || *v < 0 || !std::isfinite(*v)) {
-    throw InputError("--faults: '" + std::string(item) + "': expected a duration like 200ms or 5s, got '" +
-                     std::string(s) + "'");
+    throw InputError("--faults: '" + std::string(item) +
+                     "': expected a duration like 200ms or 5s, got '" + std::string(s) + "'");
   }
   return static_cast<TimeUs>(std::llround(*v * scale));
 }
@@ -52,8 +52,8 @@ FaultPlan FaultPlan::parse(std::string_view spec) {
     const auto at = item.find('@');
     const std::string_view name = item.substr(0, std::min(eq, at));
     if (name == "garbage" || name == "truncate") {
-      const auto v = eq == std::string_view::npos ? std::nullopt
-                                                  : text::parse_double(item.substr(eq + 1));
+      const auto v =
+          eq == std::string_view::npos ? std::nullopt : text::parse_double(item.substr(eq + 1));
       if (!v || *v < 0 || *v > 1) {
         throw InputError("--faults: '" + std::string(item) +
                          "': expected a probability per record in 0..1, e.g. " + std::string(name) +
@@ -71,7 +71,8 @@ FaultPlan FaultPlan::parse(std::string_view spec) {
       if (eq != std::string_view::npos && eq < at) {
         f.duration_us = parse_duration_us(item.substr(eq + 1, at - eq - 1), item);
       } else if (name == "stall") {
-        throw InputError("--faults: '" + std::string(item) + "': a stall needs a duration, e.g. stall=200ms@5s");
+        throw InputError("--faults: '" + std::string(item) +
+                         "': a stall needs a duration, e.g. stall=200ms@5s");
       } else {
         f.duration_us = 500'000;
       }
@@ -101,18 +102,20 @@ struct Emulator::Impl {
   Impl(EmulatorConfig c, Clock& clk)
       : config(std::move(c)),
         clock(clk),
-        gaze(config.gaze ? config.gaze
-                         : std::make_shared<WanderingGaze>(config.width_px, config.height_px,
-                                                           config.seed)),
+        gaze(config.gaze
+                 ? config.gaze
+                 : std::make_shared<WanderingGaze>(config.width_px, config.height_px, config.seed)),
         eye(config.width_px, config.height_px, EyeDistortion{}, config.noise_px, 0.0,
             config.seed + 1),
         rng(config.seed) {}
 
   void open_pty() {
     master = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-    if (master < 0) throw RunError(std::string("cannot create a pseudo-terminal (") + std::strerror(errno) + ")");
+    if (master < 0)
+      throw RunError(std::string("cannot create a pseudo-terminal (") + std::strerror(errno) + ")");
     char name[128];
-    if (::grantpt(master) != 0 || ::unlockpt(master) != 0 || ::ptsname_r(master, name, sizeof name) != 0) {
+    if (::grantpt(master) != 0 || ::unlockpt(master) != 0 ||
+        ::ptsname_r(master, name, sizeof name) != 0) {
       const int e = errno;
       ::close(master);
       master = -1;
@@ -244,12 +247,14 @@ EmulatorSummary Emulator::run() {
   bool previous_truncated = false;
   std::size_t hangup_next = 0;
   TimeUs reopen_at = -1;
+  bool replugged = false;
   std::int64_t dropped = 0;
   EmulatorSummary local;
 
   while (!stop_.load(std::memory_order_acquire) && (total < 0 || index < total)) {
     const TimeUs now = m.clock.now_us();
-    const TimeUs stream_time = static_cast<TimeUs>(std::llround(static_cast<double>(index) * period));
+    const TimeUs stream_time =
+        static_cast<TimeUs>(std::llround(static_cast<double>(index) * period));
     if (m.master < 0) {
       // Hung up: wait out the hang-up, then plug a new pty in.
       if (now < reopen_at) {
@@ -258,28 +263,42 @@ EmulatorSummary Emulator::run() {
       }
       m.open_pty();
       streaming = false;  // the driver sends the start byte again after reconnecting
-      anchor = -1;
+      replugged = true;
       continue;
     }
     const bool slave_open = m.service_commands(streaming, stream_time);
     if (!streaming || (!slave_open && !local.started)) {
-      anchor = -1;
-      m.clock.sleep_until_us(now + 5'000);
+      if (replugged && anchor >= 0) {
+        // The tracker keeps producing records while the adapter is
+        // re-enumerated and the driver reconnects; nobody receives them.
+        const auto due = static_cast<std::int64_t>(static_cast<double>(now - anchor) / period);
+        if (due > index) {
+          local.records_during_hangup += due - index;
+          local.records_generated += due - index;
+          index = due;
+        }
+      } else {
+        anchor = -1;  // paused by the stop byte: resume where it left off
+      }
+      m.clock.sleep_until_us(now + 1'000);
       continue;
     }
+    replugged = false;
     if (!local.started) local.started = true;
     if (anchor < 0) anchor = now - stream_time;
     const TimeUs deadline = anchor + stream_time;
     m.clock.sleep_until_us(deadline);
 
     // Hang-up due?
-    if (hangup_next < c.faults.hangups.size() && stream_time >= c.faults.hangups[hangup_next].at_us) {
+    if (hangup_next < c.faults.hangups.size() &&
+        stream_time >= c.faults.hangups[hangup_next].at_us) {
       const TimedFault& h = c.faults.hangups[hangup_next++];
       m.close_pty();
       ++local.hangups;
       reopen_at = m.clock.now_us() + h.duration_us;
       // Record slots during the hang-up are skipped: the counter moves on.
-      const auto skipped = static_cast<std::int64_t>(std::llround(static_cast<double>(h.duration_us) / period));
+      const auto skipped =
+          static_cast<std::int64_t>(std::llround(static_cast<double>(h.duration_us) / period));
       local.records_during_hangup += skipped;
       local.records_generated += skipped;
       index += skipped;
@@ -317,7 +336,8 @@ EmulatorSummary Emulator::run() {
       if (c.word_count > 1) words[1] = encode_iscan_word(reading->y_px, false);
     }
     if (c.word_count > 2) words[2] = encode_iscan_word(40.0, false);
-    if (c.sequence_word >= 0) words[c.sequence_word] = static_cast<std::uint16_t>(index % kSequenceModulus);
+    if (c.sequence_word >= 0)
+      words[c.sequence_word] = static_cast<std::uint16_t>(index % kSequenceModulus);
     std::size_t send_words = static_cast<std::size_t>(c.word_count);
     // Never the last record: a short record is only recognisable by the
     // header that follows it.

@@ -9,7 +9,8 @@
 
 namespace persuade::tracker::detail {
 
-ReadResult poll_read(int fd, std::span<std::uint8_t> buffer, int timeout_ms, const std::string& path);
+ReadResult poll_read(int fd, std::span<std::uint8_t> buffer, int timeout_ms,
+                     const std::string& path);
 bool poll_write_all(int fd, std::span<const std::uint8_t> bytes, const std::string& path);
 /// Throws the user-facing error for a failed open(2)/sp_open with this errno.
 [[noreturn]] void throw_open_error(const std::string& path, int error_number);

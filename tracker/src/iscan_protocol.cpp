@@ -18,11 +18,16 @@ WordRole parse_word_role(std::string_view name) {
 
 std::string_view word_role_name(WordRole role) {
   switch (role) {
-    case WordRole::x: return "x";
-    case WordRole::y: return "y";
-    case WordRole::pupil: return "pupil";
-    case WordRole::sequence: return "seq";
-    case WordRole::other: return "other";
+    case WordRole::x:
+      return "x";
+    case WordRole::y:
+      return "y";
+    case WordRole::pupil:
+      return "pupil";
+    case WordRole::sequence:
+      return "seq";
+    case WordRole::other:
+      return "other";
   }
   return "other";
 }

@@ -36,7 +36,9 @@ IscanTracker::IscanTracker(IscanConfig config, Clock& clock)
   period_us_ = static_cast<TimeUs>(std::llround(1e6 / config_.rate_hz));
 }
 
-IscanTracker::~IscanTracker() { stop(); }
+IscanTracker::~IscanTracker() {
+  stop();
+}
 
 void IscanTracker::start() {
   if (running_) return;
@@ -54,8 +56,8 @@ void IscanTracker::start() {
          }
        }()) {
     if (info.path == config_.path && info.usb_vendor_id && info.usb_product_id) {
-      usb_watch_ = std::make_unique<detail::UsbHotplugWatch>(*info.usb_vendor_id,
-                                                             *info.usb_product_id);
+      usb_watch_ =
+          std::make_unique<detail::UsbHotplugWatch>(*info.usb_vendor_id, *info.usb_product_id);
     }
   }
   connected_ = true;
@@ -127,7 +129,7 @@ void IscanTracker::run() {
 
   std::int64_t next_index = 0;
   std::int64_t last_sequence = -1;
-  TimeUs last_batch_host = -1;   // host time of the previous read that delivered records
+  TimeUs last_batch_host = -1;  // host time of the previous read that delivered records
   TimeUs last_record_host = -1;
   TimeUs last_byte_host = clock_.now_us();
   TimeUs disconnected_at = -1;
@@ -182,8 +184,7 @@ void IscanTracker::run() {
                std::to_string(config_.no_data_timeout_ms) +
                " ms (is it switched on and in binary output mode?)");
         } else {
-          fail(config_.path + ": received " +
-               std::to_string(stats_->bytes_read.load()) +
+          fail(config_.path + ": received " + std::to_string(stats_->bytes_read.load()) +
                " bytes but no valid ISCAN record in " + std::to_string(config_.no_data_timeout_ms) +
                " ms (check baud= and words=)");
         }
@@ -223,9 +224,10 @@ void IscanTracker::run() {
                     }
                     last_sequence = seq;
                   } else if (after_reconnect && last_record_host >= 0) {
-                    const auto missing = static_cast<std::int64_t>(std::llround(
-                                             static_cast<double>(now - last_record_host) / period)) -
-                                         1;
+                    const auto missing =
+                        static_cast<std::int64_t>(
+                            std::llround(static_cast<double>(now - last_record_host) / period)) -
+                        1;
                     if (missing > 0) next_index += missing;
                   }
                   if (after_reconnect) {
@@ -234,8 +236,8 @@ void IscanTracker::run() {
                     after_reconnect = false;
                   }
                   s.gaze.index = next_index++;
-                  s.gaze.device_time_us = static_cast<TimeUs>(
-                      std::llround(static_cast<double>(s.gaze.index) * period));
+                  s.gaze.device_time_us =
+                      static_cast<TimeUs>(std::llround(static_cast<double>(s.gaze.index) * period));
                   s.gaze.host_time_us = now;
                   s.gaze.raw_x = wx >= 0 ? format.value(wx, record.words[wx]) : kNaN;
                   s.gaze.raw_y = wy >= 0 ? format.value(wy, record.words[wy]) : kNaN;
@@ -247,8 +249,8 @@ void IscanTracker::run() {
                   s.gaze.flags = flags;
                 });
     if (staged_count > 0) {
-      if (last_batch_host >= 0 &&
-          static_cast<double>(now - last_batch_host) > (static_cast<double>(staged_count) + 0.5) * period) {
+      if (last_batch_host >= 0 && static_cast<double>(now - last_batch_host) >
+                                      (static_cast<double>(staged_count) + 0.5) * period) {
         staged[0].gaze.flags |= kSampleSuspectedDrop;
         add(stats_->suspected_drops, 1);
       }
@@ -285,13 +287,21 @@ std::vector<Message> IscanTracker::pull_messages() {
   while (events_.try_pop(e)) {
     std::string text;
     switch (e.kind) {
-      case EventKind::hangup: text = "tracker_hangup " + config_.path; break;
-      case EventKind::reconnected: text = "tracker_reconnected " + config_.path; break;
+      case EventKind::hangup:
+        text = "tracker_hangup " + config_.path;
+        break;
+      case EventKind::reconnected:
+        text = "tracker_reconnected " + config_.path;
+        break;
       case EventKind::stall:
         text = "tracker_stall no_data_ms=" + std::to_string(e.value_us / 1000);
         break;
-      case EventKind::usb_left: text = "tracker_usb_unplugged"; break;
-      case EventKind::usb_arrived: text = "tracker_usb_plugged"; break;
+      case EventKind::usb_left:
+        text = "tracker_usb_unplugged";
+        break;
+      case EventKind::usb_arrived:
+        text = "tracker_usb_plugged";
+        break;
     }
     out.push_back({e.device_us, e.host_us, std::move(text)});
   }

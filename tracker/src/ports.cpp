@@ -73,8 +73,9 @@ void throw_open_error(const std::string& path, int error_number) {
                                    : " (did you mean " + hint + "?)"));
   }
   if (error_number == EACCES || error_number == EPERM) {
-    throw RunError(path + ": permission denied (add the user to the group owning the port, "
-                          "usually 'dialout')");
+    throw RunError(path +
+                   ": permission denied (add the user to the group owning the port, "
+                   "usually 'dialout')");
   }
   if (error_number == EBUSY) throw RunError(path + ": port is busy (opened by another program)");
   throw RunError(path + ": cannot open (" + std::strerror(error_number) + ")");
@@ -86,18 +87,30 @@ namespace {
 
 speed_t termios_speed(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 2000000: return B2000000;
-    default: return B0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 921600:
+      return B921600;
+    case 1000000:
+      return B1000000;
+    case 2000000:
+      return B2000000;
+    default:
+      return B0;
   }
 }
 
@@ -157,17 +170,16 @@ class LibSerialPort final : public SerialPort {
       sp_free_port(port_);
       detail::throw_open_error(path, e);
     }
-    const bool configured = sp_set_baudrate(port_, settings.baud) == SP_OK &&
-                            sp_set_bits(port_, 8) == SP_OK &&
-                            sp_set_parity(port_, SP_PARITY_NONE) == SP_OK &&
-                            sp_set_stopbits(port_, 1) == SP_OK &&
-                            sp_set_flowcontrol(port_, SP_FLOWCONTROL_NONE) == SP_OK;
+    const bool configured =
+        sp_set_baudrate(port_, settings.baud) == SP_OK && sp_set_bits(port_, 8) == SP_OK &&
+        sp_set_parity(port_, SP_PARITY_NONE) == SP_OK && sp_set_stopbits(port_, 1) == SP_OK &&
+        sp_set_flowcontrol(port_, SP_FLOWCONTROL_NONE) == SP_OK;
     if (!configured) {
       const std::string why = sp_error_text();
       sp_close(port_);
       sp_free_port(port_);
-      throw RunError(path + ": cannot configure " + std::to_string(settings.baud) +
-                     " baud 8N1 (" + why + ")");
+      throw RunError(path + ": cannot configure " + std::to_string(settings.baud) + " baud 8N1 (" +
+                     why + ")");
     }
     sp_get_port_handle(port_, &fd_);
   }
@@ -191,14 +203,19 @@ class LibSerialPort final : public SerialPort {
 
 std::string transport_name(sp_transport t) {
   switch (t) {
-    case SP_TRANSPORT_NATIVE: return "native";
-    case SP_TRANSPORT_USB: return "usb";
-    case SP_TRANSPORT_BLUETOOTH: return "bluetooth";
+    case SP_TRANSPORT_NATIVE:
+      return "native";
+    case SP_TRANSPORT_USB:
+      return "usb";
+    case SP_TRANSPORT_BLUETOOTH:
+      return "bluetooth";
   }
   return "unknown";
 }
 
-std::string or_empty(const char* s) { return s != nullptr ? s : ""; }
+std::string or_empty(const char* s) {
+  return s != nullptr ? s : "";
+}
 
 }  // namespace
 
@@ -229,7 +246,7 @@ std::unique_ptr<SerialPort> open_serial_port(const std::string& path, const Port
   check_baud(settings.baud);
   if (kind == PortKind::automatic) {
     kind = is_pseudo_terminal(path) || !std::filesystem::exists(path) ? PortKind::termios
-                                                                       : PortKind::libserialport;
+                                                                      : PortKind::libserialport;
   }
   if (kind == PortKind::termios) return std::make_unique<TermiosPort>(path, settings);
   return std::make_unique<LibSerialPort>(path, settings);
@@ -282,6 +299,8 @@ std::vector<UsbDeviceInfo> list_usb_devices() {
   return out;
 }
 
-bool usb_hotplug_supported() { return libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) != 0; }
+bool usb_hotplug_supported() {
+  return libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) != 0;
+}
 
 }  // namespace persuade::tracker

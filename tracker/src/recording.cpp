@@ -45,7 +45,8 @@ TsvRecordingWriter::TsvRecordingWriter(std::ostream& out, const RecordingHeader&
   out_ << "# rate_hz\t" << header.rate_hz << '\n';
   out_ << "# words\t" << format_words(header.format) << '\n';
   out_ << "# signed\t" << signed_text(header.format) << '\n';
-  if (!header.calibration_json.empty()) out_ << "# calibration\t" << header.calibration_json << '\n';
+  if (!header.calibration_json.empty())
+    out_ << "# calibration\t" << header.calibration_json << '\n';
   out_ << "index\tdevice_time_us\thost_time_us";
   for (std::size_t i = 0; i < word_count_; ++i) out_ << "\tw" << i;
   out_ << "\traw_x\traw_y\tpupil\tx_px\ty_px\tflags\n";
@@ -127,18 +128,18 @@ TsvRecording read_tsv_recording(const std::filesystem::path& file) {
     auto integer = [&](std::size_t col, const char* what) {
       const auto v = text::parse_int(fields[col]);
       if (!v) {
-        throw InputError(SourceLocation{file.string(), line_number, static_cast<std::int64_t>(col + 1)},
-                         std::string(what) + ": expected an integer, got '" +
-                             std::string(fields[col]) + "'");
+        throw InputError(
+            SourceLocation{file.string(), line_number, static_cast<std::int64_t>(col + 1)},
+            std::string(what) + ": expected an integer, got '" + std::string(fields[col]) + "'");
       }
       return *v;
     };
     auto number = [&](std::size_t col, const char* what) {
       const auto v = text::parse_double(fields[col]);
       if (!v) {
-        throw InputError(SourceLocation{file.string(), line_number, static_cast<std::int64_t>(col + 1)},
-                         std::string(what) + ": expected a number, got '" +
-                             std::string(fields[col]) + "'");
+        throw InputError(
+            SourceLocation{file.string(), line_number, static_cast<std::int64_t>(col + 1)},
+            std::string(what) + ": expected a number, got '" + std::string(fields[col]) + "'");
       }
       return *v;
     };
@@ -150,8 +151,9 @@ TsvRecording read_tsv_recording(const std::filesystem::path& file) {
     for (std::size_t i = 0; i < n; ++i) {
       const auto w = integer(3 + i, "word");
       if (w < 0 || w > 65535) {
-        throw InputError(SourceLocation{file.string(), line_number, static_cast<std::int64_t>(4 + i)},
-                         "word: " + std::to_string(w) + " is outside 0..65535");
+        throw InputError(
+            SourceLocation{file.string(), line_number, static_cast<std::int64_t>(4 + i)},
+            "word: " + std::to_string(w) + " is outside 0..65535");
       }
       s.words[i] = static_cast<std::uint16_t>(w);
     }
@@ -162,7 +164,8 @@ TsvRecording read_tsv_recording(const std::filesystem::path& file) {
     s.gaze.y_px = number(7 + n, "y_px");
     s.gaze.flags = static_cast<std::uint32_t>(integer(8 + n, "flags"));
     if (!rec.samples.empty() && s.gaze.device_time_us < rec.samples.back().gaze.device_time_us) {
-      throw InputError(SourceLocation{file.string(), line_number, 2}, "device_time_us goes backwards");
+      throw InputError(SourceLocation{file.string(), line_number, 2},
+                       "device_time_us goes backwards");
     }
     rec.samples.push_back(s);
   }

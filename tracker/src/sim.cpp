@@ -194,7 +194,8 @@ void VirtualEye::command(std::uint8_t byte, ScreenPoint gaze) {
       sum.y_px += cam.y_px / n;
     }
     captured_[static_cast<std::size_t>(selected_)] = sum;
-    if (std::all_of(captured_.begin(), captured_.end(), [](const auto& c) { return c.has_value(); })) {
+    if (std::all_of(captured_.begin(), captured_.end(),
+                    [](const auto& c) { return c.has_value(); })) {
       fit_affine();
       calibrating_ = false;
       ++calibrations_;
@@ -263,7 +264,9 @@ void SimTracker::stop() {
   running_ = false;
 }
 
-TimeUs SimTracker::device_time_now_us() const { return clock_.now_us() - start_host_us_; }
+TimeUs SimTracker::device_time_now_us() const {
+  return clock_.now_us() - start_host_us_;
+}
 
 std::size_t SimTracker::pull(std::span<TrackerSample> out) {
   std::lock_guard lock(mutex_);

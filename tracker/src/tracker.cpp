@@ -239,7 +239,8 @@ std::unique_ptr<Tracker> make_iscan(const TrackerUri& uri, Clock& clock) {
   c.format = uri_format(uri);
   c.commands.start = command_byte(uri, "start", c.commands.start);
   c.commands.stop = command_byte(uri, "stop", c.commands.stop);
-  c.commands.enter_calibration = command_byte(uri, "enter_calibration", c.commands.enter_calibration);
+  c.commands.enter_calibration =
+      command_byte(uri, "enter_calibration", c.commands.enter_calibration);
   c.commands.select_point_base = command_byte(uri, "select_point", c.commands.select_point_base);
   c.commands.accept_point = command_byte(uri, "accept_point", c.commands.accept_point);
   c.no_data_timeout_ms = static_cast<int>(uri.integer("timeout_ms", c.no_data_timeout_ms));
@@ -247,12 +248,17 @@ std::unique_ptr<Tracker> make_iscan(const TrackerUri& uri, Clock& clock) {
   if (c.no_data_timeout_ms <= 0) uri.fail("timeout_ms", "must be positive");
   if (c.reconnect_timeout_ms < 0) uri.fail("reconnect_ms", "must not be negative");
   c.send_start = uri.integer("send_start", 1) != 0;
-  c.queue_capacity = static_cast<std::size_t>(std::max<std::int64_t>(16, uri.integer("queue", 1 << 15)));
+  c.queue_capacity =
+      static_cast<std::size_t>(std::max<std::int64_t>(16, uri.integer("queue", 1 << 15)));
   if (const std::string* kind = uri.find("port")) {
-    if (*kind == "auto") c.port_kind = PortKind::automatic;
-    else if (*kind == "termios") c.port_kind = PortKind::termios;
-    else if (*kind == "libserialport") c.port_kind = PortKind::libserialport;
-    else uri.fail("port", "expected auto, termios or libserialport, got '" + *kind + "'");
+    if (*kind == "auto")
+      c.port_kind = PortKind::automatic;
+    else if (*kind == "termios")
+      c.port_kind = PortKind::termios;
+    else if (*kind == "libserialport")
+      c.port_kind = PortKind::libserialport;
+    else
+      uri.fail("port", "expected auto, termios or libserialport, got '" + *kind + "'");
   }
   return std::make_unique<IscanTracker>(std::move(c), clock);
 }
@@ -299,9 +305,9 @@ std::unique_ptr<Tracker> open_tracker(std::string_view text, TrackerOptions opti
     if (uri.scheme == "sim") return make_sim(uri, clock, options.sim_gaze);
     if (uri.scheme == "replay") return make_replay(uri, clock);
     const std::string hint = text::nearest(uri.scheme, {"iscan", "sim", "replay"});
-    throw InputError("tracker URI '" + uri.text + "': unknown scheme '" + uri.scheme + ":'" +
-                     (hint.empty() ? " (expected iscan:, sim: or replay:)"
-                                   : " (did you mean " + hint + ":?)"));
+    throw InputError(
+        "tracker URI '" + uri.text + "': unknown scheme '" + uri.scheme + ":'" +
+        (hint.empty() ? " (expected iscan:, sim: or replay:)" : " (did you mean " + hint + ":?)"));
   };
   if (options.clock != nullptr) return make(*options.clock);
   return std::make_unique<WithOwnClock<Tracker>>(make);

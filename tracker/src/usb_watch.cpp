@@ -7,8 +7,7 @@ namespace {
 
 int LIBUSB_CALL hotplug_trampoline(libusb_context*, libusb_device*, libusb_hotplug_event event,
                                    void* user_data) {
-  static_cast<UsbHotplugWatch*>(user_data)->on_event(event ==
-                                                     LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED);
+  static_cast<UsbHotplugWatch*>(user_data)->on_event(event == LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED);
   return 0;  // stay registered
 }
 
@@ -22,9 +21,9 @@ UsbHotplugWatch::UsbHotplugWatch(int vendor_id, int product_id) {
   if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) == 0) return;
   const auto events = static_cast<libusb_hotplug_event>(LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED |
                                                         LIBUSB_HOTPLUG_EVENT_DEVICE_LEFT);
-  if (libusb_hotplug_register_callback(ctx_, events, LIBUSB_HOTPLUG_NO_FLAGS, vendor_id,
-                                       product_id, LIBUSB_HOTPLUG_MATCH_ANY, hotplug_trampoline,
-                                       this, &handle_) != LIBUSB_SUCCESS) {
+  if (libusb_hotplug_register_callback(ctx_, events, LIBUSB_HOTPLUG_NO_FLAGS, vendor_id, product_id,
+                                       LIBUSB_HOTPLUG_MATCH_ANY, hotplug_trampoline, this,
+                                       &handle_) != LIBUSB_SUCCESS) {
     return;
   }
   active_ = true;

@@ -62,7 +62,8 @@ struct QuadraticMap {
 
 /// Least-squares fit of screen = map(raw) over point pairs (at least 6 points
 /// in general position). Throws RunError when the points are degenerate.
-QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw, std::span<const ScreenPoint> screen);
+QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw,
+                               std::span<const ScreenPoint> screen);
 
 /// Fills sample.gaze.x_px/y_px from raw coordinates (NaN for lost samples)
 /// and sets kSampleValid when the sample is usable.
@@ -72,24 +73,24 @@ void apply_calibration(const QuadraticMap& map, TrackerSample& sample);
 bool usable_for_calibration(const GazeSample& s);
 
 struct CalibrationConfig {
-  DisplayGeometry display;                 ///< pixels <-> degrees
-  std::vector<ScreenPoint> tracker_points; ///< empty: tracker_five_points(display)
-  std::vector<ScreenPoint> dense_points;   ///< empty: dense_thirteen_points(display)
+  DisplayGeometry display;                  ///< pixels <-> degrees
+  std::vector<ScreenPoint> tracker_points;  ///< empty: tracker_five_points(display)
+  std::vector<ScreenPoint> dense_points;    ///< empty: dense_thirteen_points(display)
   int validation_count = 16;
   std::uint64_t validation_seed = 1;
-  double accept_px = 30;                   ///< every validation point within this
-  double rate_hz = 60;                     ///< for data loss (expected samples per window)
-  TimeUs settle_us = 300'000;              ///< ignore samples this soon after a target appears
-  TimeUs window_us = 500'000;              ///< use samples at most this long before the click
-  double min_usable_fraction = 0.5;        ///< of the expected samples in the window
-  double outlier_k = 3.0;                  ///< dense points: reject beyond k x 1.4826 MAD
-  double outlier_floor = 2.0;              ///< ...but never closer than this (tracker units)
-  int max_point_redos = 2;                 ///< automatic redos per failing validation point
-  int max_point_retries = 5;               ///< clicks without usable data before an attempt fails
-  int max_attempts = 3;                    ///< calibrations before the subject is excluded
-  bool send_tracker_commands = true;       ///< step 1 through command bytes
+  double accept_px = 30;              ///< every validation point within this
+  double rate_hz = 60;                ///< for data loss (expected samples per window)
+  TimeUs settle_us = 300'000;         ///< ignore samples this soon after a target appears
+  TimeUs window_us = 500'000;         ///< use samples at most this long before the click
+  double min_usable_fraction = 0.5;   ///< of the expected samples in the window
+  double outlier_k = 3.0;             ///< dense points: reject beyond k x 1.4826 MAD
+  double outlier_floor = 2.0;         ///< ...but never closer than this (tracker units)
+  int max_point_redos = 2;            ///< automatic redos per failing validation point
+  int max_point_retries = 5;          ///< clicks without usable data before an attempt fails
+  int max_attempts = 3;               ///< calibrations before the subject is excluded
+  bool send_tracker_commands = true;  ///< step 1 through command bytes
   IscanCommands commands;
-  bool use_host_time = false;              ///< clicks and windows on host instead of device time
+  bool use_host_time = false;  ///< clicks and windows on host instead of device time
 };
 
 enum class CalibrationPhase { tracker_points, dense_points, validation, accepted, excluded };
@@ -97,14 +98,14 @@ std::string_view phase_name(CalibrationPhase phase);
 
 struct CalibrationStatus {
   CalibrationPhase phase = CalibrationPhase::tracker_points;
-  int attempt = 1;            ///< 1-based
-  int point_index = 0;        ///< index into the phase's point list
-  int points_done = 0;        ///< of the phase
+  int attempt = 1;      ///< 1-based
+  int point_index = 0;  ///< index into the phase's point list
+  int points_done = 0;  ///< of the phase
   int points_total = 0;
-  ScreenPoint target;         ///< where to show the target now
-  std::uint64_t target_serial = 0;  ///< changes whenever a (new or repeated) target is shown
-  bool waiting_for_samples = false; ///< clicked; samples up to the click have not arrived yet
-  std::string message;        ///< last notice for the operator, e.g. a point to click again
+  ScreenPoint target;                ///< where to show the target now
+  std::uint64_t target_serial = 0;   ///< changes whenever a (new or repeated) target is shown
+  bool waiting_for_samples = false;  ///< clicked; samples up to the click have not arrived yet
+  std::string message;               ///< last notice for the operator, e.g. a point to click again
   bool finished() const {
     return phase == CalibrationPhase::accepted || phase == CalibrationPhase::excluded;
   }
@@ -113,11 +114,11 @@ struct CalibrationStatus {
 struct DensePointResult {
   int index = 0;
   ScreenPoint target;
-  ScreenPoint raw_mean;       ///< tracker units, after outlier rejection
+  ScreenPoint raw_mean;  ///< tracker units, after outlier rejection
   int samples_used = 0;
-  int samples_rejected = 0;   ///< outliers
-  int samples_unusable = 0;   ///< track loss
-  ScreenPoint fitted;         ///< map(raw_mean)
+  int samples_rejected = 0;  ///< outliers
+  int samples_unusable = 0;  ///< track loss
+  ScreenPoint fitted;        ///< map(raw_mean)
   double residual_px = 0;
   double residual_deg = 0;
 };
@@ -125,12 +126,12 @@ struct DensePointResult {
 struct ValidationPointResult {
   int index = 0;
   ScreenPoint target;
-  ScreenPoint mean;           ///< mean calibrated gaze
+  ScreenPoint mean;  ///< mean calibrated gaze
   double accuracy_px = 0, accuracy_deg = 0;
   double rms_s2s_px = 0, rms_s2s_deg = 0;  ///< precision: RMS of sample-to-sample distances
   double sd_px = 0, sd_deg = 0;            ///< precision: sqrt(var x + var y)
-  double data_loss = 0;       ///< 1 - usable / expected samples in the window (0..1)
-  int samples = 0;            ///< usable samples
+  double data_loss = 0;                    ///< 1 - usable / expected samples in the window (0..1)
+  int samples = 0;                         ///< usable samples
   int redos = 0;
   bool passed = false;
 };

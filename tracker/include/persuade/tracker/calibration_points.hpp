@@ -23,8 +23,7 @@ std::vector<ScreenPoint> dense_thirteen_points(int width_px, int height_px);
 /// region, at least `min_spacing_px` apart where possible; the same seed
 /// gives the same points.
 std::vector<ScreenPoint> random_validation_points(int width_px, int height_px, int count,
-                                                  std::uint64_t seed,
-                                                  double margin_fraction = 0.1,
+                                                  std::uint64_t seed, double margin_fraction = 0.1,
                                                   double min_spacing_px = 100);
 
 }  // namespace persuade::tracker

@@ -36,7 +36,7 @@ namespace persuade::tracker {
 class GazeSource;
 
 struct TimedFault {
-  TimeUs at_us = 0;        ///< time after the start command
+  TimeUs at_us = 0;  ///< time after the start command
   TimeUs duration_us = 0;
 };
 
@@ -54,15 +54,15 @@ struct FaultPlan {
 };
 
 struct EmulatorConfig {
-  std::filesystem::path link;   ///< symlink to create (replaced if it is a symlink)
+  std::filesystem::path link;  ///< symlink to create (replaced if it is a symlink)
   double rate_hz = 60;
-  int baud = 115200;            ///< checked and recorded; a pty ignores it
-  double seconds = 0;           ///< stream length after the start command; 0 = until stopped
+  int baud = 115200;   ///< checked and recorded; a pty ignores it
+  double seconds = 0;  ///< stream length after the start command; 0 = until stopped
   FaultPlan faults;
-  int word_count = 3;           ///< x, y, pupil, then zero words
-  int sequence_word = -1;       ///< word carrying record index mod 16384 (-1 = none)
+  int word_count = 3;      ///< x, y, pupil, then zero words
+  int sequence_word = -1;  ///< word carrying record index mod 16384 (-1 = none)
   std::uint64_t seed = 1;
-  bool wait_for_start = true;   ///< stream only after the start byte
+  bool wait_for_start = true;        ///< stream only after the start byte
   std::shared_ptr<GazeSource> gaze;  ///< default: seeded random fixations
   int width_px = 1280;
   int height_px = 1024;
@@ -71,17 +71,17 @@ struct EmulatorConfig {
 };
 
 struct EmulatorSummary {
-  std::string pty_path;               ///< current slave path
-  std::int64_t records_generated = 0; ///< record slots (including stalled ones)
-  std::int64_t records_sent = 0;      ///< complete records written
+  std::string pty_path;                ///< current slave path
+  std::int64_t records_generated = 0;  ///< record slots (including stalled ones)
+  std::int64_t records_sent = 0;       ///< complete records written
   std::int64_t records_truncated = 0;
-  std::int64_t records_stalled = 0;   ///< not sent because of a stall
+  std::int64_t records_stalled = 0;        ///< not sent because of a stall
   std::int64_t records_during_hangup = 0;  ///< not sent: no pty
   std::int64_t garbage_bytes = 0;
   std::int64_t garbage_runs = 0;
   std::int64_t hangups = 0;
-  std::int64_t bytes_dropped = 0;     ///< could not be written (reader gone / buffer full)
-  bool started = false;               ///< the start byte arrived
+  std::int64_t bytes_dropped = 0;  ///< could not be written (reader gone / buffer full)
+  bool started = false;            ///< the start byte arrived
 };
 
 class Emulator {

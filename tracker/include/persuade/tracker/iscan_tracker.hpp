@@ -17,15 +17,15 @@ class UsbHotplugWatch;
 }
 
 struct IscanConfig {
-  std::string path;            ///< /dev/ttyUSB0, /dev/pts/3 or a symlink to either
-  PortSettings port;           ///< baud (8N1 always)
+  std::string path;   ///< /dev/ttyUSB0, /dev/pts/3 or a symlink to either
+  PortSettings port;  ///< baud (8N1 always)
   PortKind port_kind = PortKind::automatic;
-  double rate_hz = 60;         ///< nominal record rate: device time = index / rate
+  double rate_hz = 60;  ///< nominal record rate: device time = index / rate
   IscanFormat format;
   IscanCommands commands;
-  bool send_start = true;      ///< send commands.start on start and after reconnecting
-  int no_data_timeout_ms = 2000;   ///< fail when nothing valid arrives this long after start
-  int reconnect_timeout_ms = 10000;  ///< give up reconnecting after this long
+  bool send_start = true;                 ///< send commands.start on start and after reconnecting
+  int no_data_timeout_ms = 2000;          ///< fail when nothing valid arrives this long after start
+  int reconnect_timeout_ms = 10000;       ///< give up reconnecting after this long
   std::size_t queue_capacity = 1u << 15;  ///< samples buffered for the consumer
 };
 

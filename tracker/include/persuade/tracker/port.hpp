@@ -29,8 +29,8 @@ void check_baud(int baud);
 
 /// Result of one read.
 struct ReadResult {
-  std::size_t bytes = 0;   ///< bytes stored (0 on timeout)
-  bool hangup = false;     ///< the other side went away (pty closed, adapter unplugged)
+  std::size_t bytes = 0;  ///< bytes stored (0 on timeout)
+  bool hangup = false;    ///< the other side went away (pty closed, adapter unplugged)
 };
 
 class SerialPort {

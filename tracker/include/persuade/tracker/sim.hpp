@@ -89,11 +89,11 @@ class WanderingGaze final : public GazeSource {
 /// (0 = purely affine, which the tracker's 5-point calibration inverts).
 struct EyeDistortion {
   double strength = 1.0;
-  double cubic = 0.025;    ///< u^3, v^3
-  double radial = 0.02;    ///< u r^2, v r^2
-  double cross = 0.04;     ///< u v (a camera tilt; inside the fit's class)
+  double cubic = 0.025;  ///< u^3, v^3
+  double radial = 0.02;  ///< u r^2, v r^2
+  double cross = 0.04;   ///< u v (a camera tilt; inside the fit's class)
   double rotation_rad = 0.03;
-  double camera_scale = 200;   ///< camera units per normalised unit
+  double camera_scale = 200;  ///< camera units per normalised unit
   double camera_offset = 256;
 };
 

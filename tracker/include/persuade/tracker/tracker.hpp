@@ -43,13 +43,13 @@ struct TrackerSample {
 };
 
 struct Capabilities {
-  std::string backend;                 ///< "iscan", "sim" or "replay"
+  std::string backend;  ///< "iscan", "sim" or "replay"
   double nominal_rate_hz = 60;
-  IscanFormat format;                  ///< word layout of TrackerSample::words
+  IscanFormat format;  ///< word layout of TrackerSample::words
   bool has_pupil = false;
   bool accepts_calibration_commands = false;  ///< send_command drives the 5-point calibration
-  bool realtime = true;                ///< samples arrive at the pace of the clock
-  bool reconnects = false;             ///< survives hang-ups / unplugging
+  bool realtime = true;                       ///< samples arrive at the pace of the clock
+  bool reconnects = false;                    ///< survives hang-ups / unplugging
 };
 
 /// Counters since start(). parse_losses() = short records + garbage runs.
@@ -59,12 +59,12 @@ struct TrackerStats {
   std::int64_t garbage_bytes = 0;
   std::int64_t garbage_runs = 0;
   std::int64_t short_records = 0;
-  std::int64_t suspected_drops = 0;    ///< host-time gaps > 1.5 periods
-  std::int64_t sequence_missing = 0;   ///< records missing by the sequence word
-  std::int64_t track_lost = 0;         ///< (0,0) records
+  std::int64_t suspected_drops = 0;   ///< host-time gaps > 1.5 periods
+  std::int64_t sequence_missing = 0;  ///< records missing by the sequence word
+  std::int64_t track_lost = 0;        ///< (0,0) records
   std::int64_t reconnects = 0;
-  std::int64_t queue_overflows = 0;    ///< samples dropped because the consumer fell behind
-  TimeUs disconnected_us = 0;          ///< total time without a connection after start
+  std::int64_t queue_overflows = 0;  ///< samples dropped because the consumer fell behind
+  TimeUs disconnected_us = 0;        ///< total time without a connection after start
   std::int64_t parse_losses() const { return short_records + garbage_runs; }
 };
 
