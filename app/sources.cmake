@@ -3,4 +3,5 @@
 target_sources(persuade PRIVATE main.cpp cli_support.cpp commands_version.cpp)
 target_sources(persuade PRIVATE commands_protocol.cpp)
 target_sources(persuade PRIVATE commands_stats.cpp)
+target_sources(persuade PRIVATE commands_tracker.cpp)
 target_sources(persuade PRIVATE commands_export.cpp)
