@@ -10,7 +10,8 @@ persuade_module(protocols
     src/mesh_source.cpp
     src/orders.cpp
     src/protocol.cpp
+    src/session.cpp
     src/stimuli.cpp
     src/toml_section.cpp
   PUBLIC_DEPS persuade::core persuade::filter
-  PRIVATE_DEPS persuade::stimulus PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json)

@@ -6,3 +6,9 @@ persuade_test(protocols_tests
   LABELS protocols)
 target_compile_definitions(protocols_tests PRIVATE
   PERSUADE_PROTOCOLS_DIR="${PROJECT_SOURCE_DIR}/protocols")
+
+find_package(X11 REQUIRED)
+persuade_test(protocols_session_tests
+  SOURCES session_test.cpp ../stimulus/x_display.cpp
+  LIBS persuade::protocols persuade::stimulus persuade::tracker X11::X11 X11::Xtst
+  LABELS "protocols;window")

@@ -689,14 +689,18 @@ std::int64_t RecordingStore::begin_trial(TrialRecord t) {
 }
 
 void RecordingStore::finish_trial(std::int64_t trial_id, TimeUs offset_device_us,
-                                  TrialStatus status, std::int64_t dropped_frames) {
+                                  TrialStatus status, std::int64_t dropped_frames,
+                                  std::optional<TimeUs> onset_device_us) {
   impl_->run([&](const Database& db) {
-    Statement s(
-        db, "UPDATE trial SET offset_device_us = ?, status = ?, dropped_frames = ? WHERE id = ?");
+    Statement s(db,
+                "UPDATE trial SET offset_device_us = ?, status = ?, dropped_frames = ?, "
+                "onset_device_us = CASE WHEN ? THEN ? ELSE onset_device_us END WHERE id = ?");
     s.bind(1, offset_device_us)
         .bind(2, to_string(status))
         .bind(3, dropped_frames)
-        .bind(4, trial_id);
+        .bind(4, std::int64_t{onset_device_us.has_value() ? 1 : 0})
+        .bind(5, onset_device_us.value_or(0))
+        .bind(6, trial_id);
     s.run();
     if (db.changes() == 0) {
       detail::throw_input(db.path(), "trial " + std::to_string(trial_id) + " does not exist");

@@ -104,8 +104,11 @@ class RecordingStore {
   /// (subject, position).
   std::int64_t begin_trial(TrialRecord trial);
   /// Stimulus offset, final status and dropped frames of a running attempt.
+  /// `onset_device_us`, when given, replaces the onset recorded by
+  /// begin_trial (which runs before the stimulus appears).
   void finish_trial(std::int64_t trial_id, TimeUs offset_device_us, TrialStatus status,
-                    std::int64_t dropped_frames);
+                    std::int64_t dropped_frames,
+                    std::optional<TimeUs> onset_device_us = std::nullopt);
   void set_trial_status(std::int64_t trial_id, TrialStatus status);
 
   // --- streaming: never blocks on disk ---------------------------------

@@ -1,0 +1,116 @@
+// persuade run: one subject's session (calibration, validation, trials).
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli_support.hpp"
+#include "persuade/core/error.hpp"
+#include "commands.hpp"
+#include "persuade/protocols/protocol.hpp"
+#include "persuade/protocols/session.hpp"
+
+namespace persuade::app {
+namespace {
+
+// The experimenter's status line on stderr (redrawn in place on a terminal,
+// one line per change of phase otherwise).
+class StatusLine final : public protocols::SessionObserver {
+ public:
+  explicit StatusLine(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {}
+  ~StatusLine() override {
+    if (open_) std::fputc('\n', stderr);
+  }
+  void on_status(const protocols::SessionStatus& s) override {
+    if (quiet_) return;
+    char line[256];
+    std::snprintf(line, sizeof line, "%s | %s %d/%d | %.1f Hz | dropped %lld | lost %.1f %% | validation %s",
+                  s.subject.c_str(), s.phase.c_str(), s.trial, s.trials, s.tracker_rate_hz,
+                  static_cast<long long>(s.dropped_records), s.track_loss_pct,
+                  s.last_validation.empty() ? "-" : s.last_validation.c_str());
+    if (tty_) {
+      std::fprintf(stderr, "\r\033[K%s", line);
+      open_ = true;
+    } else if (s.phase != last_phase_ || s.trial != last_trial_) {
+      std::fprintf(stderr, "%s\n", line);
+    }
+    last_phase_ = s.phase;
+    last_trial_ = s.trial;
+  }
+  void on_note(const std::string& line) override {
+    if (quiet_) return;
+    if (open_) std::fputc('\n', stderr);
+    open_ = false;
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+
+ private:
+  bool quiet_, tty_;
+  bool open_ = false;
+  std::string last_phase_;
+  int last_trial_ = -1;
+};
+
+}  // namespace
+
+void register_run_command(CLI::App& root) {
+  struct Options {
+    std::string protocol;
+    protocols::SessionOptions session;
+    std::string store, stimuli, frames_log;
+    bool windowed = false, virtual_subject = false, fast = false, json = false;
+    std::uint64_t virtual_seed = 1;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* cmd = root.add_subcommand("run", "Run one subject's session: calibration, validation, trials, into the store");
+  cmd->add_option("PROTOCOL", opts->protocol, "Protocol file (TOML); its stimuli must be built")->required();
+  cmd->add_option("--subject", opts->session.subject, "Pseudonymous subject code")->required();
+  cmd->add_option("--tracker", opts->session.tracker_uri, "Tracker URI (default: the protocol's)");
+  cmd->add_option("--store", opts->store, "Recording store (default: the protocol's)");
+  cmd->add_option("--stimuli", opts->stimuli, "Stimulus folder (default: the protocol's)");
+  cmd->add_flag("--resume", opts->session.resume, "Continue a killed session at the first unfinished trial");
+  cmd->add_flag("--windowed", opts->windowed, "A window at (0,0) instead of full screen");
+  cmd->add_option("--frames-log", opts->frames_log, "Write one line per presented frame (TSV)");
+  cmd->add_flag("--virtual-subject", opts->virtual_subject,
+                "Let a simulated subject look and click (with the sim: tracker), for rehearsals");
+  cmd->add_flag("--fast", opts->fast,
+                "With --virtual-subject: run on device time as fast as the machine allows");
+  cmd->add_option("--virtual-seed", opts->virtual_seed, "Seed of the simulated subject")->capture_default_str();
+  cmd->add_flag("--json", opts->json, "Print one JSON object with the outcome on stdout");
+  cmd->callback([opts] {
+    const auto protocol = protocols::load_protocol(opts->protocol);
+    auto& s = opts->session;
+    s.store = opts->store;
+    s.stimuli = opts->stimuli;
+    s.frames_log = opts->frames_log;
+    s.fullscreen = !opts->windowed;
+    StatusLine status(opts->json);
+    s.observer = &status;
+    if (opts->fast && !opts->virtual_subject) {
+      throw InputError("--fast needs --virtual-subject (a real subject runs in real time)");
+    }
+    ManualClock fast_clock(1'000'000);
+    if (opts->fast) s.clock = &fast_clock;
+    std::unique_ptr<protocols::VirtualSubject> subject;
+    if (opts->virtual_subject) {
+      subject = protocols::make_steered_subject(protocol.display.width_px, protocol.display.height_px,
+                                                opts->virtual_seed);
+      s.virtual_subject = subject.get();
+    }
+    const auto out = protocols::run_session(protocol, s);
+    if (opts->json) {
+      print_json({{"subject", out.subject}, {"order_slot", out.order_slot}, {"session_id", out.session_id},
+                  {"first_position", out.first_position}, {"trials_completed", out.trials_completed},
+                  {"excluded", out.excluded}, {"exclusion_reason", out.exclusion_reason},
+                  {"aborted", out.aborted}, {"recalibrations", out.recalibrations},
+                  {"drift_failures", out.drift_failures}, {"samples", out.samples}});
+    } else {
+      std::printf("%s: %d trials completed from position %d (order slot %d)%s\n", out.subject.c_str(),
+                  out.trials_completed, out.first_position, out.order_slot + 1,
+                  out.excluded ? (", excluded: " + out.exclusion_reason).c_str() : (out.aborted ? ", aborted" : ""));
+    }
+    if (out.aborted) throw ExitRequest{1};
+  });
+}
+
+}  // namespace persuade::app

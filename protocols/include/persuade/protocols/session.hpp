@@ -1,0 +1,124 @@
+#pragma once
+// The session runner (`persuade run`): subject -> calibration -> validation
+// -> trials in the subject's counterbalanced order -> recording store.
+//
+//  - The subject gets the first order slot no included subject holds, so an
+//    excluded subject's order goes to the next subject recruited.
+//  - Calibration and validation run through the presenter and the tracker's
+//    calibration state machine; a subject who cannot pass is excluded with
+//    the reason recorded.
+//  - Every fixation cross is a drift check: the click counts only when the
+//    gaze is within the protocol's tolerance of the cross; repeated failure
+//    recalibrates (logged).
+//  - Each trial attempt is a store record; it is complete once the blank
+//    after the stimulus has been shown. Killed at any point, --resume starts
+//    a new session at the first position without a complete attempt, with a
+//    fresh calibration and drift check; the interrupted attempt stays,
+//    flagged incomplete.
+//  - Samples, clicks, onsets and offsets are recorded on the tracker's device
+//    timeline (host times are mapped through the samples' two clocks).
+//
+// Thread safety: run_session drives the presenter, so call it from the
+// main thread (GLFW's rule).
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "persuade/core/clock.hpp"
+#include "persuade/protocols/protocol.hpp"
+
+namespace persuade::tracker {
+class GazeSource;
+}
+
+namespace persuade::protocols {
+
+/// What the experimenter sees while a subject runs.
+struct SessionStatus {
+  std::string subject;
+  std::string phase;  ///< "calibration", "drift check", "trial", "done", "excluded"
+  int trial = 0;      ///< position being run
+  int trials = 0;
+  double tracker_rate_hz = 0;  ///< measured over the session
+  std::int64_t dropped_records = 0;
+  double track_loss_pct = 0;
+  std::string last_validation;  ///< "passed: mean 11.2 px, max 24.0 px"
+};
+
+class SessionObserver {
+ public:
+  virtual ~SessionObserver() = default;
+  virtual void on_status(const SessionStatus& status) = 0;
+  virtual void on_note(const std::string& line) = 0;
+};
+
+/// Screen positions for a virtual subject.
+struct ScreenPosition {
+  double x_px = 0;
+  double y_px = 0;
+};
+
+/// A simulated subject for rehearsals, tests and the demo: told what the
+/// screen shows (device time), it moves the sim: tracker's eye and decides
+/// when to click. The runner never tells it which image is which condition.
+class VirtualSubject {
+ public:
+  virtual ~VirtualSubject() = default;
+  /// The eye this subject moves (handed to the sim: tracker).
+  virtual std::shared_ptr<tracker::GazeSource> gaze() = 0;
+  virtual void on_target(ScreenPosition target, TimeUs device_time_us) = 0;
+  virtual void on_fixation_cross(ScreenPosition centre, TimeUs device_time_us) = 0;
+  /// `stimulus_png` is the image on screen, drawn with its top-left corner
+  /// at `top_left`.
+  virtual void on_stimulus(const std::filesystem::path& stimulus_png, ScreenPosition top_left,
+                           TimeUs device_time_us) = 0;
+  virtual void on_blank(TimeUs device_time_us) = 0;
+  /// True when the subject clicks on the current screen at `now_us`.
+  virtual bool clicks_at(TimeUs device_time_us) = 0;
+};
+
+/// A virtual subject that looks at each target and the cross after a
+/// saccade latency, wanders over the stimulus, and clicks a fixed time after
+/// each screen appears.
+std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px, std::uint64_t seed,
+                                                     double click_after_ms = 900);
+
+struct SessionOptions {
+  std::string subject;                 ///< pseudonymous code
+  std::string tracker_uri;             ///< empty: the protocol's [study].tracker
+  std::filesystem::path store;         ///< empty: the protocol's [study].store
+  std::filesystem::path stimuli;       ///< empty: the protocol's stimulus folder
+  bool resume = false;
+  bool fullscreen = true;
+  std::filesystem::path frames_log;    ///< presenter --frames-log
+  Clock* clock = nullptr;              ///< nullptr: a SteadyClock
+  VirtualSubject* virtual_subject = nullptr;
+  SessionObserver* observer = nullptr;
+  /// Test hook: stop (as if killed) right after this position's stimulus
+  /// onset; 0 = never.
+  int abort_after_onset_of = 0;
+};
+
+struct SessionOutcome {
+  std::string subject;
+  int order_slot = 0;          ///< 0-based
+  std::int64_t session_id = 0;
+  int first_position = 1;
+  int trials_completed = 0;    ///< in this run
+  bool excluded = false;
+  std::string exclusion_reason;
+  bool aborted = false;        ///< Escape / window closed / test hook
+  int recalibrations = 0;
+  int drift_failures = 0;
+  std::int64_t samples = 0;
+};
+
+/// Runs one session. Throws InputError for a protocol/store/stimulus
+/// mismatch (duplicate subject without --resume, nothing to resume,
+/// stimuli built from another protocol version), RunError for device,
+/// display or disk failures (after recording everything received).
+SessionOutcome run_session(const Protocol& protocol, const SessionOptions& options);
+
+}  // namespace persuade::protocols

@@ -1,0 +1,569 @@
+#include "persuade/protocols/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <numeric>
+#include <random>
+
+#include "persuade/core/error.hpp"
+#include "persuade/core/store/recording_store.hpp"
+#include "persuade/core/store/store_reader.hpp"
+#include "persuade/core/version.hpp"
+#include "persuade/protocols/orders.hpp"
+#include "persuade/protocols/stimuli.hpp"
+#include "persuade/stimulus/presenter.hpp"
+#include "persuade/tracker/calibration.hpp"
+#include "persuade/tracker/sim.hpp"
+#include "persuade/tracker/tracker.hpp"
+
+namespace persuade::protocols {
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---------------------------------------------------------------------------
+// A virtual subject steering the sim: eye.
+
+class SteeredSubject final : public VirtualSubject {
+ public:
+  SteeredSubject(int width, int height, std::uint64_t seed, double click_after_ms)
+      : width_(width),
+        height_(height),
+        eye_(std::make_shared<tracker::SteerableGaze>(tracker::ScreenPoint{width / 2.0, height / 2.0})),
+        rng_(seed),
+        click_after_us_(static_cast<TimeUs>(click_after_ms * 1000)) {}
+
+  std::shared_ptr<tracker::GazeSource> gaze() override { return eye_; }
+  void on_target(ScreenPosition p, TimeUs t) override { look(p, t, true); }
+  void on_fixation_cross(ScreenPosition p, TimeUs t) override { look(p, t, true); }
+  void on_stimulus(const fs::path&, ScreenPosition, TimeUs t) override {
+    // Wander: a dozen fixations over the central 60 % of the screen.
+    std::uniform_real_distribution<double> ux(0.2 * width_, 0.8 * width_);
+    std::uniform_real_distribution<double> uy(0.2 * height_, 0.8 * height_);
+    TimeUs at = t;
+    for (int i = 0; i < 12; ++i) {
+      at += 350'000 + static_cast<TimeUs>(rng_() % 300'000);
+      eye_->look_at({ux(rng_), uy(rng_)}, at);
+    }
+    armed_ = false;
+  }
+  void on_blank(TimeUs) override { armed_ = false; }
+  bool clicks_at(TimeUs t) override {
+    if (!armed_ || t < click_at_) return false;
+    armed_ = false;
+    return true;
+  }
+
+ private:
+  void look(ScreenPosition p, TimeUs t, bool click) {
+    eye_->look_at({p.x_px, p.y_px}, t);
+    armed_ = click;
+    click_at_ = t + click_after_us_;
+  }
+  double width_, height_;
+  std::shared_ptr<tracker::SteerableGaze> eye_;
+  std::mt19937_64 rng_;
+  TimeUs click_after_us_;
+  bool armed_ = false;
+  TimeUs click_at_ = 0;
+};
+
+// ---------------------------------------------------------------------------
+
+struct StoppedBySubject {};  // Escape / window closed / test abort
+
+int balance_period(const Protocol& p) {
+  int period = 1;
+  for (const auto& s : p.image_sets) period = std::lcm(period, static_cast<int>(s.regions.size()));
+  return period;
+}
+
+store::StudyInfo study_info(const Protocol& p) {
+  store::StudyInfo info;
+  info.name = p.name;
+  info.protocol_hash = p.sha256;
+  info.protocol_version = std::to_string(p.version);
+  info.program_version = std::string(version());
+  info.seeds["order"] = p.ordering.seed;
+  info.display = p.display;
+  return info;
+}
+
+// The first order slot that no included subject holds.
+int free_order_slot(const store::StoreReader& reader) {
+  std::vector<std::int64_t> taken;
+  for (const auto& s : reader.subjects()) {
+    if (s.status == store::SubjectStatus::included) taken.push_back(s.order_index);
+  }
+  int slot = 0;
+  while (std::find(taken.begin(), taken.end(), slot) != taken.end()) ++slot;
+  return slot;
+}
+
+class Runner final : public stimulus::PresenterSink {
+ public:
+  Runner(const Protocol& p, const SessionOptions& o) : p_(p), o_(o) {}
+
+  SessionOutcome run();
+
+  void on_event(const stimulus::PresenterEvent& e) override {
+    const TimeUs device = to_device(e.time_us);
+    Message m = e.to_message();
+    m.device_time_us = device;
+    m.host_time_us = e.time_us;
+    if (store_ && session_id_) store_->record_message(session_id_, m, trial_id_);
+    switch (e.kind) {
+      case stimulus::PresenterEventKind::stimulus_onset: onset_device_ = device; break;
+      case stimulus::PresenterEventKind::stimulus_offset: offset_device_ = device; break;
+      case stimulus::PresenterEventKind::aborted: aborted_ = true; break;
+      default: break;
+    }
+  }
+
+ private:
+  // Host (presenter clock) -> device time through the latest samples: the
+  // smallest host - device difference seen recently is the arrival offset
+  // with the least transport delay.
+  TimeUs to_device(TimeUs host) const { return offset_known_ ? host - offset_ : host; }
+  TimeUs device_now() const { return to_device(clock_->now_us()); }
+
+  void open_store();
+  void assign_subject();
+  void open_devices();
+  void pump();
+  void frame(bool* clicked);
+  void note(const std::string& line) {
+    if (o_.observer) o_.observer->on_note(line);
+  }
+  void status(const std::string& phase, int trial);
+  bool calibrate();
+  bool drift_check(int position);
+  void run_trial(const Trial& t);
+  void message(const std::string& text);
+
+  const Protocol& p_;
+  const SessionOptions& o_;
+  SteadyClock steady_;
+  Clock* clock_ = nullptr;
+  StimulusManifest manifest_;
+  std::unique_ptr<store::RecordingStore> store_;
+  std::unique_ptr<tracker::Tracker> tracker_;
+  std::unique_ptr<stimulus::Presenter> presenter_;
+  std::optional<tracker::QuadraticMap> map_;
+  tracker::CalibrationSession* calibration_ = nullptr;  // while calibrating
+  SessionOutcome out_;
+  SubjectOrder order_;
+  std::int64_t session_id_ = 0;
+  std::optional<std::int64_t> trial_id_;
+  std::vector<tracker::TrackerSample> buffer_ = std::vector<tracker::TrackerSample>(512);
+  std::deque<GazeSample> recent_;  // calibrated samples of the last 200 ms
+  TimeUs offset_ = 0;
+  bool offset_known_ = false;
+  TimeUs onset_device_ = 0, offset_device_ = 0;
+  bool aborted_ = false;
+  std::int64_t lost_ = 0;
+  TimeUs first_device_ = -1, last_device_ = 0;
+  std::string last_validation_;
+};
+
+void Runner::open_store() {
+  const fs::path stimuli = o_.stimuli.empty() ? p_.resolve(p_.stimulus_dir) : o_.stimuli;
+  manifest_ = read_manifest(stimuli);
+  if (manifest_.protocol_sha256 != p_.sha256) {
+    throw InputError(SourceLocation{(stimuli / "manifest.json").string(), {}, {}},
+                     "stimuli were built from another version of the protocol: run 'persuade protocol build " +
+                         p_.file.string() + "'");
+  }
+  if (const auto stale = stale_files(manifest_); !stale.empty()) {
+    throw InputError(SourceLocation{(stimuli / "manifest.json").string(), {}, {}},
+                     "stimulus files changed since they were built (" + stale.front() +
+                         "): run 'persuade protocol build'");
+  }
+  const fs::path path = o_.store.empty() ? p_.resolve(p_.store) : o_.store;
+  store_ = store::RecordingStore::open_or_create(path, study_info(p_));
+}
+
+void Runner::assign_subject() {
+  const store::StoreReader reader(store_->path());
+  const auto existing = reader.subject(o_.subject);
+  if (!o_.resume && existing) {
+    throw InputError(SourceLocation{store_->path().string(), {}, {}},
+                     "subject '" + o_.subject + "' already exists (use --resume to continue their session)");
+  }
+  if (o_.resume && !existing) {
+    throw InputError(SourceLocation{store_->path().string(), {}, {}},
+                     "subject '" + o_.subject + "' has no session to resume");
+  }
+  if (existing && existing->status == store::SubjectStatus::excluded) {
+    throw InputError(SourceLocation{store_->path().string(), {}, {}},
+                     "subject '" + o_.subject + "' was excluded: " + existing->exclusion_reason);
+  }
+  int slot = 0;
+  if (existing) {
+    slot = static_cast<int>(existing->order_index);
+    out_.first_position = reader.first_unfinished_position(o_.subject).value_or(p_.ordering.trials + 1);
+  } else {
+    slot = free_order_slot(reader);
+    store::SubjectRecord subject;
+    subject.code = o_.subject;
+    subject.order_index = slot;
+    store_->add_subject(subject);
+    out_.first_position = 1;
+  }
+  // Orders are prefix-stable: slot k's order depends only on slots < k.
+  const int period = balance_period(p_);
+  const int count = ((slot + 1 + period - 1) / period) * period;
+  order_ = generate_orders(p_, count, p_.ordering.seed).subjects[static_cast<std::size_t>(slot)];
+  out_.order_slot = slot;
+}
+
+void Runner::open_devices() {
+  clock_ = o_.clock ? o_.clock : &steady_;
+  tracker::TrackerOptions topts;
+  topts.clock = clock_;
+  if (o_.virtual_subject) topts.sim_gaze = o_.virtual_subject->gaze();
+  const std::string uri = o_.tracker_uri.empty() ? p_.tracker_uri : o_.tracker_uri;
+  tracker_ = tracker::open_tracker(uri, topts);
+  stimulus::PresenterConfig pc;
+  pc.width_px = p_.display.width_px;
+  pc.height_px = p_.display.height_px;
+  pc.fullscreen = o_.fullscreen;
+  pc.fallback_refresh_hz = p_.display.refresh_hz;
+  pc.frames_log = o_.frames_log;
+  presenter_ = std::make_unique<stimulus::Presenter>(pc, *clock_, this);
+  store::SessionRecord session;
+  session.subject_code = o_.subject;
+  session.tracker_uri = uri;
+  session.sampling_rate_hz = tracker_->capabilities().nominal_rate_hz;
+  session_id_ = store_->begin_session(session);
+  out_.session_id = session_id_;
+  tracker_->start();
+}
+
+void Runner::pump() {
+  for (;;) {
+    const std::size_t n = tracker_->pull(buffer_);
+    if (n == 0) break;
+    const std::span<tracker::TrackerSample> got(buffer_.data(), n);
+    for (auto& s : got) {
+      if (map_) tracker::apply_calibration(*map_, s);
+      const TimeUs offset = s.gaze.host_time_us - s.gaze.device_time_us;
+      if (!offset_known_ || offset < offset_) offset_ = offset;
+      offset_known_ = true;
+      if (first_device_ < 0) first_device_ = s.gaze.device_time_us;
+      last_device_ = s.gaze.device_time_us;
+      if (s.gaze.flags & kSampleTrackLost) ++lost_;
+      store_->record_sample(session_id_, s.gaze);
+      recent_.push_back(s.gaze);
+      ++out_.samples;
+    }
+    while (!recent_.empty() && recent_.front().device_time_us < last_device_ - 200'000) recent_.pop_front();
+    if (calibration_) calibration_->add_samples(got);
+    if (n < buffer_.size()) break;
+  }
+  for (const auto& m : tracker_->pull_messages()) store_->record_message(session_id_, m, trial_id_);
+}
+
+// One presenter frame, then the samples that arrived during it.
+void Runner::frame(bool* clicked) {
+  const auto click = presenter_->step();
+  pump();
+  if (presenter_->aborted() || aborted_) throw StoppedBySubject{};
+  if (clicked) {
+    *clicked = click.has_value() ||
+               (o_.virtual_subject && o_.virtual_subject->clicks_at(device_now()));
+  }
+}
+
+void Runner::status(const std::string& phase, int trial) {
+  if (!o_.observer) return;
+  SessionStatus s;
+  s.subject = o_.subject;
+  s.phase = phase;
+  s.trial = trial;
+  s.trials = static_cast<int>(order_.trials.size());
+  const auto stats = tracker_->stats();
+  const double span_s = (last_device_ - first_device_) / 1e6;
+  s.tracker_rate_hz = span_s > 0 ? (out_.samples - 1) / span_s : 0;
+  s.dropped_records = stats.suspected_drops + stats.sequence_missing + stats.queue_overflows;
+  s.track_loss_pct = out_.samples ? 100.0 * static_cast<double>(lost_) / static_cast<double>(out_.samples) : 0;
+  s.last_validation = last_validation_;
+  o_.observer->on_status(s);
+}
+
+void Runner::message(const std::string& text) {
+  Message m;
+  m.device_time_us = device_now();
+  m.host_time_us = clock_->now_us();
+  m.text = text;
+  store_->record_message(session_id_, m, trial_id_);
+}
+
+store::CalibrationRecord calibration_record(const tracker::CalibrationResult& r, std::int64_t session,
+                                            TimeUs when) {
+  store::CalibrationRecord c;
+  c.session_id = session;
+  c.device_time_us = when;
+  c.model = "poly2-centred: terms 1,u,v,uv,u2,v2 with u=(x-cx)/s, v=(y-cy)/s";
+  if (r.fit) {
+    c.coefficients_x.assign(std::begin(r.fit->cx), std::end(r.fit->cx));
+    c.coefficients_y.assign(std::begin(r.fit->cy), std::end(r.fit->cy));
+    c.coefficients_x.push_back(r.fit->centre_x);
+    c.coefficients_y.push_back(r.fit->centre_y);
+    c.coefficients_x.push_back(r.fit->scale);
+    c.coefficients_y.push_back(r.fit->scale);
+  }
+  for (const auto& d : r.dense) {
+    store::CalibrationPoint pt;
+    pt.target_x_px = d.target.x_px;
+    pt.target_y_px = d.target.y_px;
+    pt.raw_x = d.raw_mean.x_px;
+    pt.raw_y = d.raw_mean.y_px;
+    pt.fitted_x_px = d.fitted.x_px;
+    pt.fitted_y_px = d.fitted.y_px;
+    pt.residual_px = d.residual_px;
+    pt.samples_used = d.samples_used;
+    c.points.push_back(pt);
+  }
+  c.mean_residual_px = r.mean_residual_px;
+  c.max_residual_px = r.max_residual_px;
+  return c;
+}
+
+store::ValidationRecord validation_record(const tracker::CalibrationResult& r, std::int64_t session,
+                                          std::int64_t calibration, TimeUs when, double threshold) {
+  store::ValidationRecord v;
+  v.session_id = session;
+  v.calibration_id = calibration;
+  v.device_time_us = when;
+  v.threshold_px = threshold;
+  v.passed = r.accepted;
+  for (const auto& q : r.validation) {
+    store::ValidationPoint pt;
+    pt.point_index = q.index;
+    pt.attempt = q.redos + 1;
+    pt.target_x_px = q.target.x_px;
+    pt.target_y_px = q.target.y_px;
+    pt.accuracy_px = q.accuracy_px;
+    pt.accuracy_deg = q.accuracy_deg;
+    pt.precision_rms_s2s_px = q.rms_s2s_px;
+    pt.precision_rms_s2s_deg = q.rms_s2s_deg;
+    pt.precision_sd_px = q.sd_px;
+    pt.precision_sd_deg = q.sd_deg;
+    pt.data_loss = q.data_loss;
+    pt.passed = q.passed;
+    v.points.push_back(pt);
+  }
+  return v;
+}
+
+// Calibration + validation through the presenter; false when the subject is
+// excluded.
+bool Runner::calibrate() {
+  tracker::CalibrationConfig cfg;
+  cfg.display = p_.display;
+  cfg.validation_count = p_.calibration.validation_points;
+  cfg.validation_seed = p_.ordering.seed * 1000003ULL + static_cast<std::uint64_t>(out_.order_slot) +
+                        static_cast<std::uint64_t>(out_.recalibrations) * 7919ULL;
+  cfg.accept_px = p_.calibration.max_error_px;
+  cfg.rate_hz = tracker_->capabilities().nominal_rate_hz;
+  cfg.max_point_redos = p_.calibration.max_point_redos;
+  cfg.max_attempts = p_.calibration.max_attempts;
+  cfg.send_tracker_commands = tracker_->capabilities().accepts_calibration_commands;
+  if (p_.calibration.tracker_points == 0) cfg.tracker_points = {};
+  tracker::CalibrationSession session(cfg, tracker_.get());
+  calibration_ = &session;
+  map_.reset();  // calibrate on raw tracker space
+  presenter_->set_cursor_visible(true);
+  message("calibration_start");
+  session.begin(device_now());
+  std::uint64_t shown = ~0ULL;
+  while (!session.status().finished()) {
+    const auto st = session.status();
+    if (st.target_serial != shown) {
+      shown = st.target_serial;
+      presenter_->show_target(st.target.x_px, st.target.y_px);
+      if (o_.virtual_subject) o_.virtual_subject->on_target({st.target.x_px, st.target.y_px}, device_now());
+      status("calibration", 0);
+    }
+    bool clicked = false;
+    frame(&clicked);
+    if (clicked) session.click(device_now());
+  }
+  calibration_ = nullptr;
+  presenter_->set_cursor_visible(false);
+  const auto& result = session.result();
+  const TimeUs now = device_now();
+  const std::int64_t cal_id = store_->add_calibration(calibration_record(result, session_id_, now));
+  store_->add_validation(validation_record(result, session_id_, cal_id, now, cfg.accept_px));
+  char line[160];
+  std::snprintf(line, sizeof line, "%s: mean %.1f px, max %.1f px", result.accepted ? "passed" : "failed",
+                result.mean_accuracy_px, result.max_accuracy_px);
+  last_validation_ = line;
+  message(std::string("validation ") + line);
+  if (!result.accepted) {
+    store_->set_subject_status(o_.subject, store::SubjectStatus::excluded, result.exclusion_reason);
+    out_.excluded = true;
+    out_.exclusion_reason = result.exclusion_reason;
+    note("subject " + o_.subject + " excluded: " + result.exclusion_reason);
+    return false;
+  }
+  map_ = result.fit;
+  return true;
+}
+
+// Waits for a click with the gaze on the cross; recalibrates after repeated
+// failures. False when a recalibration excluded the subject.
+bool Runner::drift_check(int position) {
+  const double cx = p_.display.width_px / 2.0, cy = p_.display.height_px / 2.0;
+  int failures = 0;
+  for (;;) {
+    presenter_->show_fixation();
+    if (o_.virtual_subject) o_.virtual_subject->on_fixation_cross({cx, cy}, device_now());
+    status("drift check", position);
+    const TimeUs shown_at = device_now();
+    bool clicked = false;
+    while (!clicked) {
+      frame(&clicked);
+      if (clicked && device_now() - shown_at < static_cast<TimeUs>(p_.timing.fixation_min_ms * 1000)) clicked = false;
+    }
+    // Gaze over the last 100 ms before the click.
+    double sx = 0, sy = 0;
+    int n = 0;
+    for (const auto& s : recent_) {
+      if (s.device_time_us < last_device_ - 100'000 || !s.valid()) continue;
+      sx += s.x_px;
+      sy += s.y_px;
+      ++n;
+    }
+    const double distance = n ? std::hypot(sx / n - cx, sy / n - cy) : INFINITY;
+    if (distance <= p_.timing.drift_tolerance_px) {
+      char line[96];
+      std::snprintf(line, sizeof line, "drift_check_passed position=%d distance_px=%.1f", position, distance);
+      message(line);
+      return true;
+    }
+    ++failures;
+    ++out_.drift_failures;
+    char line[96];
+    std::snprintf(line, sizeof line, "drift_check_failed position=%d distance_px=%.1f", position, distance);
+    message(line);
+    if (failures >= p_.timing.drift_failures_before_recalibration) {
+      ++out_.recalibrations;
+      message("recalibration position=" + std::to_string(position));
+      note("drift check failed " + std::to_string(failures) + " times: recalibrating");
+      if (!calibrate()) return false;
+      failures = 0;
+    }
+  }
+}
+
+void Runner::run_trial(const Trial& t) {
+  const StimulusImage* img = manifest_.find(t.image.key());
+  if (!img) {
+    throw InputError(SourceLocation{(manifest_.directory / "manifest.json").string(), {}, {}},
+                     "no stimulus for image '" + t.image.key() + "': run 'persuade protocol build'");
+  }
+  const auto picture = stimulus::read_png(manifest_.path_of(img->file), 3);
+  store::TrialRecord rec;
+  rec.subject_code = o_.subject;
+  rec.session_id = session_id_;
+  rec.position = t.position;
+  rec.image_set = t.image.is_filler() ? "filler" : t.image.image_set;
+  rec.method = t.image.method;
+  rec.region = t.analysis_region;
+  rec.filler = t.image.is_filler();
+  rec.image = t.image.key();
+  rec.stimulus_path = img->file;
+  rec.stimulus_sha256 = img->sha256;
+  if (!rec.filler) {
+    const auto mask = img->masks.find(t.analysis_region);
+    if (mask != img->masks.end()) {
+      rec.roi_mask_path = mask->second.file;
+      rec.roi_mask_sha256 = mask->second.sha256;
+    }
+  }
+  rec.placement = {(p_.display.width_px - picture.width) / 2.0, (p_.display.height_px - picture.height) / 2.0,
+                   static_cast<double>(picture.width), static_cast<double>(picture.height)};
+  // The record exists before the stimulus appears, so an attempt killed
+  // mid-trial is kept (incomplete); its onset is filled in on completion.
+  rec.onset_device_us = device_now();
+  trial_id_ = store_->begin_trial(rec);
+  onset_device_ = offset_device_ = 0;
+  const int dropped_before = presenter_->total_dropped_frames();
+  presenter_->show_image(picture);
+  status("trial", t.position);
+  bool announced = false;
+  TimeUs onset = 0;
+  for (;;) {
+    frame(nullptr);
+    if (onset_device_ && !announced) {
+      announced = true;
+      onset = onset_device_;
+      if (o_.virtual_subject) {
+        o_.virtual_subject->on_stimulus(manifest_.path_of(img->file), {rec.placement.x_px, rec.placement.y_px}, onset);
+      }
+      if (o_.abort_after_onset_of == t.position) throw StoppedBySubject{};
+    }
+    if (announced && device_now() - onset >= static_cast<TimeUs>(p_.timing.stimulus_ms * 1000)) break;
+  }
+  presenter_->show_blank();
+  if (o_.virtual_subject) o_.virtual_subject->on_blank(device_now());
+  const TimeUs blank_start = device_now();
+  while (offset_device_ == 0 || device_now() - blank_start < static_cast<TimeUs>(p_.timing.blank_ms * 1000)) {
+    frame(nullptr);
+  }
+  store_->finish_trial(*trial_id_, offset_device_, store::TrialStatus::complete,
+                       presenter_->total_dropped_frames() - dropped_before, onset);
+  trial_id_.reset();
+  ++out_.trials_completed;
+}
+
+SessionOutcome Runner::run() {
+  out_.subject = o_.subject;
+  open_store();
+  assign_subject();
+  if (out_.first_position > static_cast<int>(order_.trials.size())) {
+    note("subject " + o_.subject + " has completed every trial");
+    return out_;
+  }
+  open_devices();
+  message("session_start subject=" + o_.subject + " order_slot=" + std::to_string(out_.order_slot) +
+          " first_position=" + std::to_string(out_.first_position) + (o_.resume ? " resumed" : ""));
+  try {
+    if (calibrate()) {
+      for (const auto& t : order_.trials) {
+        if (t.position < out_.first_position) continue;
+        if (!drift_check(t.position)) break;
+        run_trial(t);
+      }
+    }
+    status(out_.excluded ? "excluded" : "done", static_cast<int>(order_.trials.size()));
+  } catch (const StoppedBySubject&) {
+    out_.aborted = true;
+    message("session_aborted");
+  }
+  tracker_->stop();
+  pump();
+  presenter_->finish();
+  store_->end_session(session_id_);
+  store_->close();
+  return out_;
+}
+
+}  // namespace
+
+std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px, std::uint64_t seed,
+                                                     double click_after_ms) {
+  return std::make_unique<SteeredSubject>(width_px, height_px, seed, click_after_ms);
+}
+
+SessionOutcome run_session(const Protocol& protocol, const SessionOptions& options) {
+  if (options.subject.empty()) throw InputError("--subject: a subject code is required");
+  Runner runner(protocol, options);
+  return runner.run();
+}
+
+}  // namespace persuade::protocols

@@ -1,0 +1,211 @@
+// The session runner end to end: sim: tracker, the real presenter (under
+// Xvfb), a virtual subject, the store; a kill in trial 6 and --resume.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <thread>
+
+#include "../stimulus/x_display.hpp"
+#include "persuade/core/store/store_reader.hpp"
+#include "persuade/filter/mesh_io.hpp"
+#include "persuade/filter/procedural.hpp"
+#include "persuade/protocols/session.hpp"
+#include "persuade/protocols/stimuli.hpp"
+#include "persuade/stimulus/image.hpp"
+#include "test_support.hpp"
+
+using namespace persuade;
+using namespace persuade::protocols;
+using persuade::testing::TempDir;
+
+extern char** environ;
+
+namespace {
+
+// A small, fast study with the paper's structure: 3 image sets x (original
+// + Gaussian + persuasion on 2 regions), 4 fillers, 13 trials; short timing
+// and a 640x512 screen so a whole session takes seconds on device time.
+std::string small_protocol() {
+  std::string text = R"(
+[study]
+name = "session-test"
+tracker = "sim:?rate=60&noise_px=1.5&seed=4"
+store = "study.sqlite"
+
+[display]
+resolution = [640, 512]
+size_mm = [337.9, 270.3]
+distance_mm = 609.6
+
+[timing]
+stimulus_ms = 400
+blank_ms = 100
+fixation_min_ms = 200
+
+[calibration]
+max_error_px = 30
+
+[stimuli]
+directory = "stimuli"
+)";
+  for (const char* set : {"a", "b", "c"}) {
+    text += std::string("\n[[image_set]]\nname = \"") + set +
+            "\"\nmesh = \"sphere.ply\"\ncamera = \"eye=0,0,3.5;target=0,0,0;up=0,1,0;fov=40\"\n"
+            "  [[image_set.region]]\n  name = \"left\"\n  roi = \"sphere:-0.5,0,0.85,0.3\"\n"
+            "  [[image_set.region]]\n  name = \"right\"\n  roi = \"sphere:0.5,0,0.85,0.3\"\n";
+  }
+  for (int f = 1; f <= 4; ++f) {
+    text += "\n[[filler]]\nname = \"f" + std::to_string(f) + "\"\nimage = \"filler.png\"\n";
+  }
+  return text;
+}
+
+class SessionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(persuade::testing::ensure_x_display()) << "no X display and Xvfb could not be started";
+    filter::write_mesh(dir_ / "sphere.ply", filter::icosphere(4));
+    stimulus::Image filler(320, 256, 3);
+    for (std::size_t i = 0; i < filler.pixels.size(); ++i) filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
+    stimulus::write_png(dir_ / "filler.png", filler);
+    persuade::testing::write_text(dir_ / "study.toml", small_protocol());
+    protocol_ = load_protocol(dir_ / "study.toml");
+    build_stimuli(protocol_, {});
+  }
+
+  SessionOutcome run(const std::string& subject, bool resume, int abort_after = 0) {
+    ManualClock clock(1'000'000);
+    auto virtual_subject = make_steered_subject(640, 512, 7);
+    SessionOptions o;
+    o.subject = subject;
+    o.resume = resume;
+    o.fullscreen = false;
+    o.clock = &clock;
+    o.virtual_subject = virtual_subject.get();
+    o.abort_after_onset_of = abort_after;
+    return run_session(protocol_, o);
+  }
+
+  TempDir dir_;
+  Protocol protocol_;
+};
+
+}  // namespace
+
+TEST_F(SessionTest, AFullSessionRecordsThirteenCompleteTrials) {
+  const auto out = run("S01", false);
+  EXPECT_FALSE(out.excluded) << out.exclusion_reason;
+  EXPECT_EQ(out.trials_completed, 13);
+  const store::StoreReader reader(dir_ / "study.sqlite");
+  const auto trials = reader.complete_trials();
+  ASSERT_EQ(trials.size(), 13u);
+  int fillers = 0;
+  for (const auto& t : trials) {
+    fillers += t.filler;
+    ASSERT_TRUE(t.offset_device_us.has_value());
+    // Stimulus shown for the protocol's 400 ms, within a frame.
+    EXPECT_NEAR(static_cast<double>(*t.offset_device_us - t.onset_device_us), 400'000, 20'000) << t.position;
+    if (!t.filler) EXPECT_FALSE(t.roi_mask_path.empty());
+  }
+  EXPECT_EQ(fillers, 4);
+  EXPECT_TRUE(trials[0].filler && trials[1].filler);
+  // Samples cover the session at 60 Hz on device time.
+  const auto sessions = reader.sessions("S01");
+  ASSERT_EQ(sessions.size(), 1u);
+  const auto trace = reader.trial_samples(trials[5]);
+  EXPECT_NEAR(static_cast<double>(trace.size()), 0.4 * 60, 3);
+  const auto validations = reader.validations(sessions[0].id);
+  ASSERT_FALSE(validations.empty());
+  EXPECT_TRUE(validations.back().passed);
+  EXPECT_EQ(validations.back().points.size(), 16u);
+  EXPECT_EQ(reader.integrity_check(), "ok");
+}
+
+TEST_F(SessionTest, DuplicateSubjectWithoutResumeIsRejected) {
+  run("S01", false, 3);
+  try {
+    run("S01", false);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              (dir_ / "study.sqlite").string() + ": subject 'S01' already exists (use --resume to continue their session)");
+  }
+}
+
+TEST_F(SessionTest, ResumeAfterAnInterruptedTrialKeepsOneCompleteRecordPerPosition) {
+  const auto first = run("S02", false, 6);
+  EXPECT_TRUE(first.aborted);
+  EXPECT_EQ(first.trials_completed, 5);
+  const auto second = run("S02", true);
+  EXPECT_EQ(second.first_position, 6);
+  EXPECT_EQ(second.trials_completed, 8);
+  const store::StoreReader reader(dir_ / "study.sqlite");
+  const auto complete = reader.complete_trials();
+  ASSERT_EQ(complete.size(), 13u);
+  for (int i = 0; i < 13; ++i) EXPECT_EQ(complete[static_cast<std::size_t>(i)].position, i + 1);
+  int attempts_at_6 = 0, incomplete = 0;
+  for (const auto& t : reader.trial_attempts("S02")) {
+    if (t.position == 6) ++attempts_at_6;
+    if (t.status == store::TrialStatus::incomplete) ++incomplete;
+  }
+  EXPECT_EQ(attempts_at_6, 2);
+  EXPECT_EQ(incomplete, 1);
+  EXPECT_EQ(reader.sessions("S02").size(), 2u);
+}
+
+TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
+  const std::string store = (dir_ / "study.sqlite").string();
+  std::vector<std::string> args{PERSUADE_EXE, "run", (dir_ / "study.toml").string(), "--subject", "K1",
+                                "--windowed", "--virtual-subject", "--fast"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  // Wait until trial 6 has begun, then kill without warning.
+  std::int64_t samples_seen = 0;
+  TimeUs newest_seen = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  bool in_trial_six = false;
+  while (!in_trial_six && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      const store::StoreReader reader(dir_ / "study.sqlite");
+      for (const auto& t : reader.trial_attempts("K1")) in_trial_six = in_trial_six || t.position == 6;
+      if (in_trial_six) {
+        const auto sessions = reader.sessions("K1");
+        samples_seen = reader.sample_count(sessions.at(0).id);
+        const auto raw = reader.raw_samples(sessions.at(0).id);
+        newest_seen = raw.empty() ? 0 : raw.back().device_time_us;
+      }
+    } catch (const Error&) {
+      // the store may not exist yet
+    }
+  }
+  ASSERT_TRUE(in_trial_six) << "the session never reached trial 6";
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+
+  const auto resumed = persuade::testing::run_persuade(
+      {"run", (dir_ / "study.toml").string(), "--subject", "K1", "--resume", "--windowed", "--virtual-subject",
+       "--fast", "--json"});
+  ASSERT_EQ(resumed.exit_status, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("\"first_position\":6"), std::string::npos) << resumed.out;
+  const store::StoreReader reader(dir_ / "study.sqlite");
+  EXPECT_EQ(reader.integrity_check(), "ok");
+  EXPECT_EQ(reader.complete_trials().size(), 13u);
+  const auto sessions = reader.sessions("K1");
+  ASSERT_EQ(sessions.size(), 2u);
+  // Everything seen committed before the kill is still there.
+  EXPECT_GE(reader.sample_count(sessions[0].id), samples_seen);
+  const auto raw = reader.raw_samples(sessions[0].id);
+  ASSERT_FALSE(raw.empty());
+  EXPECT_GE(raw.back().device_time_us, newest_seen);
+  // Indices are contiguous: no hole in what was committed.
+  EXPECT_EQ(raw.back().index - raw.front().index + 1, static_cast<std::int64_t>(raw.size()));
+}
