@@ -1,3 +1,4 @@
+find_package(nlohmann_json REQUIRED)
 find_package(OpenMesh QUIET)
 persuade_test(filter_core_tests
   SOURCES
@@ -6,7 +7,9 @@ persuade_test(filter_core_tests
     neighbors_test.cpp
     subdivision_test.cpp
     saliency_test.cpp
-  LIBS persuade::filter
+    procedural_test.cpp
+    cli_test.cpp
+  LIBS persuade::filter nlohmann_json::nlohmann_json
   LABELS filter)
 if(TARGET OpenMeshCore)
   # OpenMesh is the independent reference our readers are compared with.

@@ -18,4 +18,43 @@ Mesh icosphere(int subdivisions, double radius = 1.0);
 /// vertices (n >= 2), each cell split into two triangles, normals +z.
 Mesh grid_plane(int n, double size = 1.0);
 
+/// The icosphere level (subdivisions) with the fewest vertices >= n
+/// (10 * 4^level + 2; at most level 10).
+int icosphere_level_for(std::int64_t vertices);
+
+struct GolfBallParams {
+  std::int64_t min_vertices = 40962;  ///< rounded up to an icosphere level
+  double radius = 1.0;                ///< length units
+  int dimples = 300;                  ///< on a Fibonacci spiral (no symmetry)
+  double dimple_radius_rad = 0.09;    ///< angular radius of a dimple
+  double dimple_depth = 0.012;        ///< in units of `radius`
+};
+
+/// A dimpled sphere: the icosphere pushed in by (1 - (t/a)^2)^2 * depth
+/// inside each dimple (t the angle from the dimple centre, a its angular
+/// radius), a profile with zero slope at the rim. Centred at the origin.
+Mesh golf_ball(const GolfBallParams& params = {});
+
+struct ReliefParams {
+  std::int64_t min_vertices = 60000;  ///< grid of the slab's top
+  double width = 3.0;                 ///< x extent of the slab
+  double height = 1.2;                ///< y extent of the slab
+};
+
+/// A flat slab (a height field z(x, y) >= 0 over [0, width] x [0, height],
+/// normals +z) with three similar raised figures standing in a row, like the
+/// saints of a Romanesque relief: each has a haloed head, a robed body and
+/// arms, the three differing slightly in size and pose. Open at the border.
+Mesh relief(const ReliefParams& params = {});
+
+struct CreaturesParams {
+  std::int64_t min_vertices = 30726;  ///< three bodies of one icosphere level
+};
+
+/// Three similar bumpy four-legged creatures standing in a row along x
+/// (y up), like the Armadillos scene: star-shaped closed bodies (an
+/// icosphere whose radius varies with direction: body, head, legs, tail and
+/// a bumpy skin), each slightly different. Three connected components.
+Mesh creatures(const CreaturesParams& params = {});
+
 }  // namespace persuade::filter
