@@ -1,0 +1,94 @@
+#pragma once
+// Per-trial ROI metrics (Kim & Varshney 2008, section 6.3). Conventions
+// (docs/fixations.md, "Trial metrics"):
+//
+//  - The stimulus interval is [onset_us, offset_us). Each fixation is clipped
+//    to it: clipped onset = max(fixation onset, stimulus onset), clipped
+//    offset = min(fixation offset, stimulus offset); fixations with no
+//    overlap are left out. The fixation in progress at stimulus onset (from
+//    the fixation cross) therefore counts from onset, with its clipped
+//    duration; the minimum-duration rule applied at detection is not
+//    re-applied to clipped pieces.
+//  - A fixation is in the ROI when its centroid, mapped from screen px to
+//    stimulus-image px by the placement, falls in the ROI (mask: on a
+//    non-zero pixel).
+//  - roi_percent = 100 * sum(clipped duration in ROI) / sum(clipped duration).
+//  - dwell_ms = mean over runs of consecutive in-ROI fixations of the run's
+//    summed clipped duration; 0 when no fixation is in the ROI.
+//  - first_roi_latency_ms = clipped onset of the first in-ROI fixation minus
+//    stimulus onset; NaN when none.
+//  - track_loss_percent = 100 * invalid samples / samples with time in the
+//    interval.
+//  - Exclusion rule: flagged_track_loss when track_loss_percent >
+//    max_track_loss_percent (default 25); excluded when flagged, when the
+//    interval holds no sample, or when it holds no fixation time.
+//
+// Thread safety: pure functions.
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "persuade/analysis/roi.hpp"
+#include "persuade/core/gaze.hpp"
+
+namespace persuade::analysis {
+
+struct StimulusInterval {
+  TimeUs onset_us = 0;   ///< on the trace's timeline
+  TimeUs offset_us = 0;  ///< exclusive; must be > onset_us
+};
+
+struct TrialMetricsParams {
+  double max_track_loss_percent = 25.0;  ///< flag (and exclude) trials above this
+};
+
+struct TrialMetrics {
+  std::int64_t fixation_count = 0;      ///< fixations overlapping the interval
+  std::int64_t roi_fixation_count = 0;  ///< of which in the ROI
+  double fixation_ms = 0;               ///< sum of clipped durations
+  double roi_fixation_ms = 0;           ///< sum of clipped durations in the ROI
+  double roi_percent = kNaN;            ///< NaN when fixation_ms == 0
+  double dwell_ms = 0;                  ///< mean in-ROI run duration, 0 when none
+  std::int64_t roi_run_count = 0;       ///< runs of consecutive in-ROI fixations
+  double first_roi_latency_ms = kNaN;   ///< NaN when no fixation in the ROI
+  std::int64_t sample_count = 0;        ///< samples with time in the interval
+  std::int64_t lost_sample_count = 0;   ///< of which invalid
+  double track_loss_percent = kNaN;     ///< NaN when sample_count == 0
+  bool flagged_track_loss = false;      ///< track_loss_percent > limit
+  bool excluded = false;                ///< by the rule above
+  std::string exclusion_reason;  ///< "", "track loss 31.2% > 25%", "no samples", "no fixations"
+};
+
+/// One fixation clipped to a stimulus interval, with its ROI membership.
+struct ClippedFixation {
+  TimeUs onset_us = 0;
+  TimeUs offset_us = 0;
+  double duration_ms = 0;
+  double x_px = kNaN;  ///< screen px centroid (unchanged by clipping)
+  double y_px = kNaN;
+  ImagePoint image;  ///< centroid in stimulus-image px
+  bool in_roi = false;
+  std::int64_t fixation_index = 0;  ///< index into the input fixations
+};
+
+/// Clips `fixations` (time-ordered) to `interval` and tests each against
+/// `roi` through `placement`. Throws InputError when offset <= onset.
+std::vector<ClippedFixation> clip_fixations(std::span<const Fixation> fixations,
+                                            StimulusInterval interval, const Roi& roi,
+                                            const StimulusPlacement& placement);
+
+/// Metrics of one trial. `trace` supplies the track-loss count (samples with
+/// onset_us <= time < offset_us); `fixations` come from detect_fixations on
+/// that trace (time-ordered).
+TrialMetrics compute_trial_metrics(const GazeTrace& trace, std::span<const Fixation> fixations,
+                                   StimulusInterval interval, const Roi& roi,
+                                   const StimulusPlacement& placement,
+                                   const TrialMetricsParams& params = {});
+
+/// Same from already clipped fixations plus sample counts (for callers that
+/// keep the clipped list, e.g. heat maps).
+TrialMetrics summarize_trial(std::span<const ClippedFixation> clipped, TimeUs stimulus_onset_us,
+                             std::int64_t sample_count, std::int64_t lost_sample_count,
+                             const TrialMetricsParams& params = {});
+
+}  // namespace persuade::analysis
