@@ -22,6 +22,7 @@
 //
 // Thread safety: pure functions of their arguments.
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -97,14 +98,18 @@ inline Degrees centroid_deg(const Fixation& f, const DisplayGeometry& display) {
   return display.to_degrees(f.x_px, f.y_px);
 }
 
-/// FIXATIONS.tsv text: header
+/// Writes FIXATIONS.tsv: header
 /// "id\tonset_ms\toffset_ms\tduration_ms\tx_px\ty_px\tx_deg\ty_deg\tsample_count\tfirst_sample"
-/// then one line per fixation (times with microsecond precision).
-std::string format_fixations_tsv(const std::vector<Fixation>& fixations,
-                                 const DisplayGeometry& display);
+/// then one line per fixation: id from 0, times in ms with microsecond
+/// precision (3 decimals), centroid px with 3 and degrees with 4 decimals,
+/// first_sample the 0-based index of its first sample in the trace.
+void write_fixations_tsv(std::ostream& out, const std::vector<Fixation>& fixations,
+                         const DisplayGeometry& display);
 
-/// LABELS.tsv text: header "sample\ttime_ms\tclass\tfixation_id", one line
-/// per sample in input order (fixation_id -1 when not in a kept fixation).
-std::string format_labels_tsv(const GazeTrace& trace, const SampleLabels& labels);
+/// Writes LABELS.tsv: header "sample\ttime_ms\tclass\tfixation_id", then
+/// one line per sample in input order (sample = 0-based index, class
+/// fixation|saccade|lost, fixation_id -1 when not in a kept fixation).
+/// Buffered in large blocks: suitable for 10^7 samples.
+void write_labels_tsv(std::ostream& out, const GazeTrace& trace, const SampleLabels& labels);
 
 }  // namespace persuade::analysis

@@ -99,10 +99,12 @@ GazeRecording read_gaze_file(const std::filesystem::path& path,
 GazeRecording parse_gaze_text(std::string_view text, std::string_view file_name,
                               const GazeReadOptions& options = {});
 
-/// Sampling interval in microseconds from the timestamps: the median of the
-/// positive differences between consecutive samples (robust to dropped
-/// samples and pauses). Throws InputError "<file>: ..." when the trace has
-/// fewer than two samples.
+/// Sampling interval in microseconds from the timestamps: m = the median of
+/// the positive differences between consecutive samples (robust to dropped
+/// samples and pauses), then the mean of the differences within
+/// [0.5 m, 1.5 m] (recovers 16.667 ms from 60 Hz timestamps rounded to whole
+/// ms). Throws InputError "<file>: ..." when there are fewer than two
+/// samples or all timestamps are equal.
 double estimate_sample_interval_us(const GazeTrace& trace, std::string_view file_name = "gaze");
 
 }  // namespace persuade::analysis

@@ -1,0 +1,664 @@
+#include "persuade/analysis/gaze_io.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fast_float/fast_float.h>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+#include "persuade/core/atomic_output.hpp"
+#include "persuade/core/error.hpp"
+#include "persuade/core/text.hpp"
+
+namespace persuade::analysis {
+namespace {
+
+// ---------------------------------------------------------------- helpers
+
+[[noreturn]] void fail_at(std::string_view file, std::int64_t line, const std::string& message) {
+  throw InputError(SourceLocation{std::string(file), line, std::nullopt}, message);
+}
+
+[[noreturn]] void fail_at(std::string_view file, std::int64_t line, std::int64_t column,
+                          const std::string& message) {
+  throw InputError(SourceLocation{std::string(file), line, column}, message);
+}
+
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
+
+std::string_view trim_cell(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.remove_suffix(1);
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+  return s;
+}
+
+// Parses a whole cell as a double. Empty cells are reported separately so
+// that callers can decide what an empty cell means.
+enum class CellStatus { ok, empty, bad };
+CellStatus parse_cell(std::string_view cell, double& value) {
+  if (cell.empty()) return CellStatus::empty;
+  const char* first = cell.data();
+  const char* last = first + cell.size();
+  if (*first == '+') ++first;
+  const auto result = fast_float::from_chars(first, last, value);
+  if (result.ec != std::errc() || result.ptr != last) {
+    cell = trim_cell(cell);
+    if (cell.empty()) return CellStatus::empty;
+    first = cell.data();
+    last = first + cell.size();
+    if (*first == '+') ++first;
+    const auto retry = fast_float::from_chars(first, last, value);
+    if (retry.ec != std::errc() || retry.ptr != last) return CellStatus::bad;
+  }
+  return CellStatus::ok;
+}
+
+double time_scale_to_us(TimeUnit unit) {
+  switch (unit) {
+    case TimeUnit::s:
+      return 1e6;
+    case TimeUnit::ms:
+      return 1e3;
+    case TimeUnit::us:
+      return 1.0;
+  }
+  return 1.0;
+}
+
+std::string_view unit_name(TimeUnit unit) {
+  switch (unit) {
+    case TimeUnit::s:
+      return "s";
+    case TimeUnit::ms:
+      return "ms";
+    case TimeUnit::us:
+      return "us";
+  }
+  return "ms";
+}
+
+// Rejects a timestamp that does not increase; the message names both lines.
+struct TimeOrderCheck {
+  TimeUs previous_us = 0;
+  std::int64_t previous_line = 0;
+  std::string_view previous_text;
+  bool have_previous = false;
+
+  void check(TimeUs t_us, std::string_view text, std::string_view file, std::int64_t line,
+             std::int64_t column, std::string_view column_name) {
+    if (have_previous && t_us <= previous_us) {
+      fail_at(
+          file, line, column,
+          std::string(t_us == previous_us ? "duplicate timestamp: " : "timestamp out of order: ") +
+              std::string(column_name) + " " + std::string(text) +
+              " is not after the previous sample's " + std::string(previous_text) + " (line " +
+              std::to_string(previous_line) + ")");
+    }
+    previous_us = t_us;
+    previous_line = line;
+    previous_text = text;
+    have_previous = true;
+  }
+};
+
+// A sample is usable when both coordinates are finite, not the (0,0)
+// track-loss code, and the validity column (if any) does not say 0.
+bool usable(double x, double y, double valid_flag) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return false;
+  if (x == 0.0 && y == 0.0) return false;
+  return !(valid_flag == 0.0);
+}
+
+// ---------------------------------------------------------- delimited text
+
+enum Role : int { kTime = 0, kX = 1, kY = 2, kPupil = 3, kValid = 4, kRoleCount = 5 };
+
+struct ResolvedColumns {
+  int index[kRoleCount] = {-1, -1, -1, -1, -1};  // 0-based field index per role
+  std::string name[kRoleCount];
+  double time_scale_us = 1e3;
+  int last_needed = 0;
+};
+
+std::string list_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) {
+    if (!out.empty()) out += ", ";
+    out += n;
+  }
+  return out;
+}
+
+ResolvedColumns resolve_columns(const std::vector<std::string>& header,
+                                const std::optional<ColumnMapping>& mapping, std::string_view file,
+                                std::int64_t header_line) {
+  const auto find = [&](std::string_view name) -> int {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  const auto missing = [&](const std::string& what, const std::string& wanted) {
+    std::string msg = "missing column " + what + " (header has: " + list_names(header) + ")";
+    const std::string hint = text::nearest(wanted, header);
+    if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
+    fail_at(file, header_line, msg);
+  };
+  ResolvedColumns r;
+  if (mapping) {
+    const std::string* names[kRoleCount] = {&mapping->time, &mapping->x, &mapping->y,
+                                            &mapping->pupil, &mapping->valid};
+    static constexpr const char* kRoleNames[kRoleCount] = {"time", "x", "y", "pupil", "valid"};
+    for (int role = 0; role < kRoleCount; ++role) {
+      if (names[role]->empty()) continue;
+      r.index[role] = find(*names[role]);
+      r.name[role] = *names[role];
+      if (r.index[role] < 0) {
+        missing("'" + *names[role] + "' (mapped to " + kRoleNames[role] + ")", *names[role]);
+      }
+    }
+    r.time_scale_us = time_scale_to_us(mapping->time_unit);
+  } else {
+    r.index[kTime] = find("time_ms");
+    r.name[kTime] = "time_ms";
+    r.time_scale_us = 1e3;
+    if (r.index[kTime] < 0) {
+      r.index[kTime] = find("time_us");
+      r.name[kTime] = "time_us";
+      r.time_scale_us = 1.0;
+    }
+    if (r.index[kTime] < 0) missing("'time_ms' or 'time_us'", "time_ms");
+    static constexpr const char* kNames[kRoleCount] = {"", "x_px", "y_px", "pupil", "valid"};
+    for (int role = kX; role < kRoleCount; ++role) {
+      r.index[role] = find(kNames[role]);
+      r.name[role] = kNames[role];
+      if (r.index[role] < 0 && role <= kY) {
+        missing(std::string("'") + kNames[role] + "'", kNames[role]);
+      }
+    }
+  }
+  for (int role = 0; role < kRoleCount; ++role)
+    r.last_needed = std::max(r.last_needed, r.index[role]);
+  return r;
+}
+
+char sniff_delimiter(std::string_view header_line, std::string_view file, std::int64_t line) {
+  if (header_line.find('\t') != std::string_view::npos) return '\t';
+  if (header_line.find(',') != std::string_view::npos) return ',';
+  if (header_line.find(';') != std::string_view::npos) return ';';
+  fail_at(file, line,
+          "header has no tab, ',' or ';' separators: '" + std::string(header_line) + "'");
+}
+
+// Returns the next line (without '\n') and advances `pos`.
+inline std::string_view next_line(std::string_view text, std::size_t& pos) {
+  const char* begin = text.data() + pos;
+  const char* end = text.data() + text.size();
+  const void* nl = std::memchr(begin, '\n', static_cast<std::size_t>(end - begin));
+  const char* stop = nl ? static_cast<const char*>(nl) : end;
+  pos = static_cast<std::size_t>(stop - text.data()) + (nl ? 1 : 0);
+  std::string_view line(begin, static_cast<std::size_t>(stop - begin));
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+bool skippable(std::string_view line) {
+  for (char c : line) {
+    if (c == '#') return true;
+    if (!is_blank(c)) return false;
+  }
+  return true;
+}
+
+GazeRecording parse_delimited(std::string_view text, std::string_view file,
+                              const GazeReadOptions& options) {
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  if (text.size() >= 3 && std::memcmp(text.data(), "\xEF\xBB\xBF", 3) == 0) pos = 3;
+  std::string_view header_text;
+  while (pos < text.size()) {
+    header_text = next_line(text, pos);
+    ++line_no;
+    if (!skippable(header_text)) break;
+    header_text = {};
+  }
+  if (header_text.empty())
+    throw InputError(SourceLocation{std::string(file), {}, {}}, "empty file (no header line)");
+  const std::int64_t header_line = line_no;
+  const char delim = sniff_delimiter(header_text, file, header_line);
+  std::vector<std::string> header;
+  for (auto name : text::split(header_text, delim))
+    header.emplace_back(trim_cell(text::trim(name)));
+  const ResolvedColumns cols = resolve_columns(header, options.columns, file, header_line);
+
+  GazeRecording rec;
+  rec.format = delim == '\t' ? GazeFormat::tsv : GazeFormat::csv;
+  // A cheap upper bound on the number of samples avoids reallocation.
+  const std::size_t expected = static_cast<std::size_t>(
+      std::count(text.begin() + static_cast<std::ptrdiff_t>(pos), text.end(), '\n') + 1);
+  rec.trace.reserve(expected);
+  GazeTrace& tr = rec.trace;
+
+  TimeOrderCheck order;
+  // role_of[field] = role, or -1 for ignored fields.
+  std::vector<int> role_of(static_cast<std::size_t>(cols.last_needed) + 1, -1);
+  for (int role = 0; role < kRoleCount; ++role) {
+    if (cols.index[role] >= 0) role_of[static_cast<std::size_t>(cols.index[role])] = role;
+  }
+  std::string_view cell_text[kRoleCount];
+  while (pos < text.size()) {
+    const std::string_view line = next_line(text, pos);
+    ++line_no;
+    if (line.empty() || skippable(line)) continue;
+    double value[kRoleCount] = {kNaN, kNaN, kNaN, kNaN, kNaN};
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    int field = 0;
+    for (;; ++field) {
+      const char* cell_end = p;
+      while (cell_end != end && *cell_end != delim) ++cell_end;
+      const int role = role_of[static_cast<std::size_t>(field)];
+      if (role >= 0) {
+        const std::string_view cell(p, static_cast<std::size_t>(cell_end - p));
+        cell_text[role] = cell;
+        const CellStatus status = parse_cell(cell, value[role]);
+        if (status == CellStatus::bad) {
+          fail_at(file, line_no, field + 1,
+                  "column '" + cols.name[role] + "': expected a number, got '" +
+                      std::string(trim_cell(cell)) + "'");
+        }
+        if (status == CellStatus::empty) value[role] = kNaN;
+        if (role == kTime && status == CellStatus::empty) {
+          fail_at(file, line_no, field + 1, "column '" + cols.name[role] + "': empty time");
+        }
+      }
+      if (field == cols.last_needed) break;
+      if (cell_end == end) {
+        // Name the first needed column the line does not reach.
+        int missing_field = cols.last_needed;
+        for (int r = 0; r < kRoleCount; ++r) {
+          if (cols.index[r] > field) missing_field = std::min(missing_field, cols.index[r]);
+        }
+        const int missing_role = role_of[static_cast<std::size_t>(missing_field)];
+        fail_at(file, line_no, missing_field + 1,
+                "line has " + std::to_string(field + 1) + " cells, column '" +
+                    cols.name[missing_role] + "' is missing");
+      }
+      p = cell_end + 1;
+    }
+    const double t = value[kTime];
+    if (!std::isfinite(t)) {
+      fail_at(file, line_no, cols.index[kTime] + 1,
+              "column '" + cols.name[kTime] + "': time must be finite, got '" +
+                  std::string(trim_cell(cell_text[kTime])) + "'");
+    }
+    const auto t_us = static_cast<TimeUs>(std::llround(t * cols.time_scale_us));
+    order.check(t_us, trim_cell(cell_text[kTime]), file, line_no, cols.index[kTime] + 1,
+                cols.name[kTime]);
+    const bool ok = usable(value[kX], value[kY], value[kValid]);
+    tr.time_us.push_back(t_us);
+    tr.x_px.push_back(ok ? value[kX] : kNaN);
+    tr.y_px.push_back(ok ? value[kY] : kNaN);
+    tr.pupil.push_back(value[kPupil]);
+    tr.valid.push_back(ok ? 1 : 0);
+  }
+  if (tr.size() == 0) {
+    fail_at(file, header_line, "no samples after the header");
+  }
+  return rec;
+}
+
+// --------------------------------------------------------------- EyeLink
+
+struct AscLayout {
+  bool known = false;
+  bool left = false;
+  bool right = false;
+};
+
+// Splits on blanks into at most `max` tokens; returns the count.
+std::size_t tokenize(std::string_view line, std::string_view* tokens, std::size_t max) {
+  std::size_t n = 0;
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  while (n < max) {
+    while (p != end && is_blank(*p)) ++p;
+    if (p == end) break;
+    const char* start = p;
+    while (p != end && !is_blank(*p)) ++p;
+    tokens[n++] = std::string_view(start, static_cast<std::size_t>(p - start));
+  }
+  return n;
+}
+
+// "." is EyeLink's missing value.
+CellStatus parse_asc_value(std::string_view token, double& value) {
+  if (token == ".") {
+    value = kNaN;
+    return CellStatus::empty;
+  }
+  return parse_cell(token, value);
+}
+
+void update_layout(std::string_view line, AscLayout& layout) {
+  std::string_view tokens[16];
+  const std::size_t n = tokenize(line, tokens, 16);
+  bool left = false, right = false;
+  for (std::size_t i = 1; i < n; ++i) {
+    left = left || tokens[i] == "LEFT";
+    right = right || tokens[i] == "RIGHT";
+  }
+  if (left || right) layout = AscLayout{true, left, right};
+}
+
+void parse_asc_message(std::string_view line, std::string_view file, std::int64_t line_no,
+                       std::vector<Message>& messages) {
+  std::string_view rest = line.substr(3);
+  while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
+  std::size_t i = 0;
+  while (i < rest.size() && !is_blank(rest[i])) ++i;
+  double t_ms = 0;
+  if (parse_cell(rest.substr(0, i), t_ms) != CellStatus::ok || !std::isfinite(t_ms)) {
+    fail_at(file, line_no, 2,
+            "MSG line: expected a timestamp, got '" + std::string(rest.substr(0, i)) + "'");
+  }
+  rest.remove_prefix(i);
+  while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
+  // Data Viewer convention: a message that starts with an integer followed
+  // by more text carries an offset; the event happened at time - offset.
+  std::size_t j = 0;
+  while (j < rest.size() && !is_blank(rest[j])) ++j;
+  if (j < rest.size()) {
+    if (auto offset = text::parse_int(rest.substr(0, j))) {
+      t_ms -= static_cast<double>(*offset);
+      rest.remove_prefix(j);
+      while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
+    }
+  }
+  const auto t_us = static_cast<TimeUs>(std::llround(t_ms * 1e3));
+  messages.push_back(Message{t_us, t_us, std::string(rest)});
+}
+
+GazeRecording parse_asc(std::string_view text, std::string_view file,
+                        const GazeReadOptions& options) {
+  GazeRecording rec;
+  rec.format = GazeFormat::asc;
+  GazeTrace& tr = rec.trace;
+  tr.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n') + 1));
+  AscLayout layout;
+  TimeOrderCheck order;
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  std::string used_eye;
+  while (pos < text.size()) {
+    const std::string_view line = next_line(text, pos);
+    ++line_no;
+    if (line.empty()) continue;
+    const char first = line.front();
+    if (first >= '0' && first <= '9') {
+      std::string_view tok[8];
+      const std::size_t n = tokenize(line, tok, 8);
+      // Binocular unless the file said otherwise; without a layout line,
+      // infer from the token count (time + 3 values per eye).
+      bool binocular = layout.known ? (layout.left && layout.right) : n >= 7;
+      const std::size_t needed = binocular ? 7 : 4;
+      if (n < needed) {
+        fail_at(file, line_no, static_cast<std::int64_t>(n) + 1,
+                "sample line has " + std::to_string(n) + " fields, expected at least " +
+                    std::to_string(needed) + (binocular ? " (binocular)" : " (monocular)"));
+      }
+      double v[7] = {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+      for (std::size_t k = 0; k < needed; ++k) {
+        if (parse_asc_value(tok[k], v[k]) == CellStatus::bad || (k == 0 && !std::isfinite(v[0]))) {
+          fail_at(file, line_no, static_cast<std::int64_t>(k) + 1,
+                  std::string(k == 0 ? "sample time" : "sample value") +
+                      ": expected a number or '.', got '" + std::string(tok[k]) + "'");
+        }
+      }
+      const auto t_us = static_cast<TimeUs>(std::llround(v[0] * 1e3));
+      order.check(t_us, tok[0], file, line_no, 1, "time");
+      double x = v[1], y = v[2], pupil = v[3];
+      if (binocular) {
+        const bool left_ok = usable(v[1], v[2], 1.0);
+        const bool right_ok = usable(v[4], v[5], 1.0);
+        AscEye eye = options.eye == AscEye::automatic ? AscEye::left : options.eye;
+        if (eye == AscEye::right) {
+          x = v[4], y = v[5], pupil = v[6];
+          used_eye = "right";
+        } else if (eye == AscEye::average) {
+          used_eye = "average";
+          if (left_ok && right_ok) {
+            x = 0.5 * (v[1] + v[4]), y = 0.5 * (v[2] + v[5]), pupil = 0.5 * (v[3] + v[6]);
+          } else if (right_ok) {
+            x = v[4], y = v[5], pupil = v[6];
+          }
+        } else {
+          used_eye = "left";
+        }
+      } else {
+        const std::string recorded = layout.known ? (layout.left ? "left" : "right") : "";
+        if (!recorded.empty() && ((options.eye == AscEye::left && recorded != "left") ||
+                                  (options.eye == AscEye::right && recorded != "right"))) {
+          fail_at(file, line_no,
+                  "the recording has only the " + recorded + " eye here, but the " +
+                      (options.eye == AscEye::left ? "left" : "right") + " eye was requested");
+        }
+        used_eye = recorded.empty() ? "monocular" : recorded;
+      }
+      const bool ok = usable(x, y, 1.0);
+      tr.time_us.push_back(t_us);
+      tr.x_px.push_back(ok ? x : kNaN);
+      tr.y_px.push_back(ok ? y : kNaN);
+      tr.pupil.push_back(pupil);
+      tr.valid.push_back(ok ? 1 : 0);
+    } else if (line.starts_with("MSG") && line.size() > 3 && is_blank(line[3])) {
+      parse_asc_message(line, file, line_no, rec.messages);
+    } else if (line.starts_with("START") || line.starts_with("SAMPLES")) {
+      update_layout(line, layout);
+    }
+  }
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+    throw InputError(SourceLocation{std::string(file), {}, {}}, "empty file");
+  }
+  if (tr.size() == 0)
+    throw InputError(SourceLocation{std::string(file), {}, {}}, "no sample lines in the ASC file");
+  rec.eye = used_eye;
+  return rec;
+}
+
+// ------------------------------------------------------------ file access
+
+// Read-only memory map of a file (falls back to reading for non-regular
+// files such as pipes).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::filesystem::path& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+      throw InputError(SourceLocation{path.string(), {}, {}},
+                       std::string("cannot open (") + std::strerror(errno) + ")");
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+      size_ = static_cast<std::size_t>(st.st_size);
+      if (size_ > 0) {
+        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+        if (p != MAP_FAILED) {
+          data_ = static_cast<const char*>(p);
+          ::madvise(p, size_, MADV_SEQUENTIAL);
+        }
+      }
+    }
+    ::close(fd);
+    if (!data_ && size_ == 0) {
+      fallback_ = read_file(path);
+    } else if (!data_) {
+      fallback_ = read_file(path);
+      size_ = 0;
+    }
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view text() const { return data_ ? std::string_view(data_, size_) : fallback_; }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+  std::string fallback_;
+};
+
+GazeFormat format_from_extension(const std::filesystem::path& path) {
+  const std::string ext = text::to_lower(path.extension().string());
+  if (ext == ".asc") return GazeFormat::asc;
+  if (ext == ".csv") return GazeFormat::csv;
+  return GazeFormat::tsv;
+}
+
+}  // namespace
+
+GazeFormat parse_gaze_format(std::string_view name) {
+  if (name == "auto") return GazeFormat::automatic;
+  if (name == "tsv") return GazeFormat::tsv;
+  if (name == "csv") return GazeFormat::csv;
+  if (name == "asc") return GazeFormat::asc;
+  throw InputError("unknown gaze format '" + std::string(name) +
+                   "' (choose auto, tsv, csv or asc)");
+}
+
+std::string_view to_string(GazeFormat format) {
+  switch (format) {
+    case GazeFormat::automatic:
+      return "auto";
+    case GazeFormat::tsv:
+      return "tsv";
+    case GazeFormat::csv:
+      return "csv";
+    case GazeFormat::asc:
+      return "asc";
+  }
+  return "auto";
+}
+
+AscEye parse_asc_eye(std::string_view name) {
+  if (name == "auto") return AscEye::automatic;
+  if (name == "left") return AscEye::left;
+  if (name == "right") return AscEye::right;
+  if (name == "average") return AscEye::average;
+  throw InputError("unknown eye '" + std::string(name) + "' (choose auto, left, right or average)");
+}
+
+ColumnMapping ColumnMapping::parse(std::string_view spec) {
+  ColumnMapping m;
+  const std::string what = "column mapping '" + std::string(spec) + "'";
+  for (auto part : text::split(spec, ',')) {
+    part = text::trim(part);
+    const auto eq = part.find('=');
+    if (eq == std::string_view::npos || eq == 0 || eq + 1 == part.size()) {
+      throw InputError(what + ": expected KEY=COLUMN, got '" + std::string(part) +
+                       "' (keys: time, x, y, pupil, valid)");
+    }
+    const auto key = text::trim(part.substr(0, eq));
+    std::string_view column = text::trim(part.substr(eq + 1));
+    if (key == "time") {
+      const auto colon = column.rfind(':');
+      if (colon != std::string_view::npos) {
+        const auto unit = column.substr(colon + 1);
+        if (unit == "s")
+          m.time_unit = TimeUnit::s;
+        else if (unit == "ms")
+          m.time_unit = TimeUnit::ms;
+        else if (unit == "us")
+          m.time_unit = TimeUnit::us;
+        else
+          throw InputError(what + ": unknown time unit '" + std::string(unit) +
+                           "' (choose s, ms or us)");
+        column = column.substr(0, colon);
+      }
+      m.time = std::string(column);
+    } else if (key == "x") {
+      m.x = std::string(column);
+    } else if (key == "y") {
+      m.y = std::string(column);
+    } else if (key == "pupil") {
+      m.pupil = std::string(column);
+    } else if (key == "valid") {
+      m.valid = std::string(column);
+    } else {
+      throw InputError(what + ": unknown key '" + std::string(key) +
+                       "' (keys: time, x, y, pupil, valid)");
+    }
+  }
+  for (const auto& [name, key] : {std::pair{&m.time, "time"}, {&m.x, "x"}, {&m.y, "y"}}) {
+    if (name->empty()) throw InputError(what + ": '" + key + "=COLUMN' is required");
+  }
+  return m;
+}
+
+std::string ColumnMapping::to_string() const {
+  std::string out =
+      "time=" + time + ":" + std::string(unit_name(time_unit)) + ",x=" + x + ",y=" + y;
+  if (!pupil.empty()) out += ",pupil=" + pupil;
+  if (!valid.empty()) out += ",valid=" + valid;
+  return out;
+}
+
+GazeRecording parse_gaze_text(std::string_view text, std::string_view file_name,
+                              const GazeReadOptions& options) {
+  if (options.format == GazeFormat::asc) return parse_asc(text, file_name, options);
+  return parse_delimited(text, file_name, options);
+}
+
+GazeRecording read_gaze_file(const std::filesystem::path& path, const GazeReadOptions& options) {
+  const MappedFile file(path);
+  GazeReadOptions resolved = options;
+  if (resolved.format == GazeFormat::automatic) resolved.format = format_from_extension(path);
+  if (file.text().empty()) throw InputError(SourceLocation{path.string(), {}, {}}, "empty file");
+  return parse_gaze_text(file.text(), path.string(), resolved);
+}
+
+double estimate_sample_interval_us(const GazeTrace& trace, std::string_view file_name) {
+  if (trace.size() < 2) {
+    throw InputError(SourceLocation{std::string(file_name), {}, {}},
+                     "need at least two samples to measure the sampling interval, got " +
+                         std::to_string(trace.size()));
+  }
+  std::vector<TimeUs> diffs;
+  diffs.reserve(trace.size() - 1);
+  for (std::size_t i = 1; i < trace.size(); ++i) {
+    const TimeUs d = trace.time_us[i] - trace.time_us[i - 1];
+    if (d > 0) diffs.push_back(d);
+  }
+  if (diffs.empty()) {
+    throw InputError(SourceLocation{std::string(file_name), {}, {}},
+                     "all timestamps are equal; cannot measure the sampling interval");
+  }
+  // The median is robust to dropped samples and pauses; the mean of the
+  // differences near it then recovers a fractional period from jittered
+  // integer timestamps (60 Hz in whole ms: 16, 17, 17 -> 16.667 ms).
+  const auto mid = diffs.begin() + static_cast<std::ptrdiff_t>((diffs.size() - 1) / 2);
+  std::nth_element(diffs.begin(), mid, diffs.end());
+  const double median = static_cast<double>(*mid);
+  double sum = 0;
+  std::int64_t count = 0;
+  for (const TimeUs d : diffs) {
+    const auto dd = static_cast<double>(d);
+    if (dd >= 0.5 * median && dd <= 1.5 * median) {
+      sum += dd;
+      ++count;
+    }
+  }
+  return sum / static_cast<double>(count);
+}
+
+}  // namespace persuade::analysis
