@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <ostream>
 
@@ -420,8 +421,9 @@ std::string_view to_string(SampleClass c) {
 void FixationParams::validate() const {
   const auto positive = [](double v, std::string_view name) {
     if (!std::isfinite(v) || !(v > 0)) {
-      throw InputError(std::string(name) + " must be a positive number, got " +
-                       (std::isfinite(v) ? std::to_string(v) : std::string("a non-finite value")));
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", v);
+      throw InputError(std::string(name) + " must be a positive number, got " + value);
     }
   };
   positive(velocity_threshold_deg_s, "velocity threshold (deg/s)");

@@ -146,9 +146,20 @@ ResolvedColumns resolve_columns(const std::vector<std::string>& header,
     }
     return -1;
   };
+  std::vector<std::string> claimed;
+  if (mapping) {
+    claimed = {mapping->time, mapping->x, mapping->y, mapping->pupil, mapping->valid};
+  } else {
+    claimed = {"time_ms", "time_us", "x_px", "y_px", "pupil", "valid"};
+  }
   const auto missing = [&](const std::string& what, const std::string& wanted) {
     std::string msg = "missing column " + what + " (header has: " + list_names(header) + ")";
-    const std::string hint = text::nearest(wanted, header);
+    // Suggest only columns that no other quantity claims.
+    std::vector<std::string> unclaimed;
+    for (const auto& h : header) {
+      if (std::find(claimed.begin(), claimed.end(), h) == claimed.end()) unclaimed.push_back(h);
+    }
+    const std::string hint = text::nearest(wanted, unclaimed);
     if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
     fail_at(file, header_line, msg);
   };

@@ -104,7 +104,7 @@ GazeRecording parse_gaze_text(std::string_view text, std::string_view file_name,
 /// samples and pauses), then the mean of the differences within
 /// [0.5 m, 1.5 m] (recovers 16.667 ms from 60 Hz timestamps rounded to whole
 /// ms). Throws InputError "<file>: ..." when there are fewer than two
-/// samples or all timestamps are equal.
-double estimate_sample_interval_us(const GazeTrace& trace, std::string_view file_name = "gaze");
+/// samples or all timestamps are equal (no location when file_name is empty).
+double estimate_sample_interval_us(const GazeTrace& trace, std::string_view file_name = "");
 
 }  // namespace persuade::analysis
