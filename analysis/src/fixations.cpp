@@ -47,16 +47,35 @@ class SaccadeTest {
         mmy_(display.mm_per_px_y()),
         d_(display.distance_mm) {}
 
-  bool interval_is_saccade(std::size_t a, std::size_t b) {
+  // Angle between samples a and b above threshold * (t_b - t_a)?
+  [[gnu::always_inline]] bool interval_is_saccade(std::size_t a, std::size_t b) {
+    return exceeds(ray_x(a), ray_y(a), ray_x(b), ray_y(b), a, b);
+  }
+
+  // The same for consecutive samples i - 1, i visited in increasing order:
+  // the ray of i - 1 is kept from the previous call.
+  [[gnu::always_inline]] bool step_is_saccade(std::size_t i) {
+    const double ax = i - 1 == last_ ? last_x_ : ray_x(i - 1);
+    const double ay = i - 1 == last_ ? last_y_ : ray_y(i - 1);
+    last_ = i;
+    last_x_ = ray_x(i);
+    last_y_ = ray_y(i);
+    return exceeds(ax, ay, last_x_, last_y_, i - 1, i);
+  }
+
+ private:
+  double ray_x(std::size_t i) const { return (trace_.x_px[i] - cx_) * mmx_; }
+  double ray_y(std::size_t i) const { return (trace_.y_px[i] - cy_) * mmy_; }
+
+  [[gnu::always_inline]] bool exceeds(double ax, double ay, double bx, double by, std::size_t a,
+                                      std::size_t b) {
     const TimeUs dt_us = trace_.time_us[b] - trace_.time_us[a];
     const double theta_deg = threshold_deg_per_us_ * static_cast<double>(dt_us);
-    if (theta_deg >= 80.0) {
+    if (theta_deg >= 80.0) [[unlikely]] {
       return display_.angle_between_deg(trace_.x_px[a], trace_.y_px[a], trace_.x_px[b],
                                         trace_.y_px[b]) > theta_deg;
     }
     const double k = tan_squared_for(dt_us, theta_deg);
-    const double ax = (trace_.x_px[a] - cx_) * mmx_, ay = (trace_.y_px[a] - cy_) * mmy_;
-    const double bx = (trace_.x_px[b] - cx_) * mmx_, by = (trace_.y_px[b] - cy_) * mmy_;
     const double c0 = d_ * (ay - by);
     const double c1 = d_ * (bx - ax);
     const double c2 = ax * by - ay * bx;
@@ -65,12 +84,15 @@ class SaccadeTest {
     return dot <= 0 || cross_sq > k * dot * dot;
   }
 
- private:
   // Jittered timestamps alternate between a few intervals; two cache slots
   // keep tan() out of the loop.
-  double tan_squared_for(TimeUs dt_us, double theta_deg) {
-    if (dt_us == cache_dt_[0]) return cache_k_[0];
+  [[gnu::always_inline]] double tan_squared_for(TimeUs dt_us, double theta_deg) {
+    if (dt_us == cache_dt_[0]) [[likely]]
+      return cache_k_[0];
     if (dt_us == cache_dt_[1]) return cache_k_[1];
+    return refresh_tan_cache(dt_us, theta_deg);
+  }
+  double refresh_tan_cache(TimeUs dt_us, double theta_deg) {
     const double t = std::tan(theta_deg * kDegToRad);
     cache_dt_[1] = cache_dt_[0];
     cache_k_[1] = cache_k_[0];
@@ -85,6 +107,8 @@ class SaccadeTest {
   double cx_, cy_, mmx_, mmy_, d_;
   TimeUs cache_dt_[2] = {-1, -1};
   double cache_k_[2] = {0, 0};
+  std::size_t last_ = static_cast<std::size_t>(-1);
+  double last_x_ = 0, last_y_ = 0;
 };
 
 // Accumulates one candidate fixation and emits it when long enough.
@@ -101,8 +125,18 @@ class FixationBuilder {
   bool open() const { return count_ > 0; }
   double centroid_x() const { return sum_x_ / static_cast<double>(count_); }
   double centroid_y() const { return sum_y_ / static_cast<double>(count_); }
-  double first_x() const { return trace_.x_px[first_]; }
-  double first_y() const { return trace_.y_px[first_]; }
+  // |p_i - sum/n|^2 <= r^2, written as |n p_i - sum|^2 <= r^2 n^2 to keep
+  // the division out of the per-sample loop.
+  bool within_of_centroid(std::size_t i, double r2) const {
+    const auto n = static_cast<double>(count_);
+    const double dx = n * trace_.x_px[i] - sum_x_, dy = n * trace_.y_px[i] - sum_y_;
+    return dx * dx + dy * dy <= r2 * n * n;
+  }
+  bool within_of_first(std::size_t i, double r2) const {
+    const double dx = trace_.x_px[i] - trace_.x_px[first_];
+    const double dy = trace_.y_px[i] - trace_.y_px[first_];
+    return dx * dx + dy * dy <= r2;
+  }
 
   void start(std::size_t i) {
     first_ = i;
@@ -174,10 +208,7 @@ void group_by_velocity(const GazeTrace& trace, const FixationParams& params, dou
     if (labels) labels->sample_class[i] = SampleClass::fixation;
     if (run_start) fix.close();
     if (fix.open()) {
-      const double rx = running ? fix.centroid_x() : fix.first_x();
-      const double ry = running ? fix.centroid_y() : fix.first_y();
-      const double dx = trace.x_px[i] - rx, dy = trace.y_px[i] - ry;
-      if (dx * dx + dy * dy <= r2) {
+      if (running ? fix.within_of_centroid(i, r2) : fix.within_of_first(i, r2)) {
         fix.add(i);
         continue;
       }
@@ -195,7 +226,7 @@ void detect_paper(const GazeTrace& trace, const DisplayGeometry& display,
   const RunRule runs{trace, params.max_gap_factor * dt_us};
   const std::size_t n = trace.size();
   auto is_saccade = [&](std::size_t i, bool run_start) {
-    if (!run_start) return test.interval_is_saccade(i - 1, i);
+    if (!run_start) return test.step_is_saccade(i);
     // First sample of a run: the velocity of the interval to its successor.
     if (i + 1 < n && trace.valid[i + 1] && runs.continues_run(i + 1)) {
       return test.interval_is_saccade(i, i + 1);
@@ -447,8 +478,10 @@ FixationResult detect_fixations(const GazeTrace& trace, const DisplayGeometry& d
     labels->sample_class.assign(trace.size(), SampleClass::lost);
     labels->fixation_id.assign(trace.size(), -1);
   }
-  // A typical fixation spans >= 8 samples; reserve to avoid regrowth.
-  result.fixations.reserve(trace.size() / 8 + 1);
+  // At 60 Hz a kept fixation spans >= 8 samples: reserving n / 8 keeps
+  // regrowth copies out in the common case (untouched capacity costs address
+  // space only).
+  result.fixations.reserve(trace.size() / 8 + 16);
   switch (params.detector) {
     case DetectorKind::paper:
       detect_paper(trace, display, params, result.sample_interval_us, result.fixations, labels);
@@ -461,7 +494,6 @@ FixationResult detect_fixations(const GazeTrace& trace, const DisplayGeometry& d
       detect_idt(trace, display, params, result.sample_interval_us, result.fixations, labels);
       break;
   }
-  result.fixations.shrink_to_fit();
   return result;
 }
 

@@ -644,31 +644,56 @@ double estimate_sample_interval_us(const GazeTrace& trace, std::string_view file
                      "need at least two samples to measure the sampling interval, got " +
                          std::to_string(trace.size()));
   }
-  std::vector<TimeUs> diffs;
-  diffs.reserve(trace.size() - 1);
+  // Exact median without sorting 10^7 values: a counting histogram of the
+  // (integer microsecond) differences below 65.536 ms - every tracker above
+  // 15.3 Hz - plus a sorted list of the rare larger ones (pauses, drops).
+  constexpr std::size_t kBins = 1u << 16;
+  std::vector<std::uint32_t> counts(kBins, 0);
+  std::vector<TimeUs> large;
+  std::int64_t positive = 0;
   for (std::size_t i = 1; i < trace.size(); ++i) {
     const TimeUs d = trace.time_us[i] - trace.time_us[i - 1];
-    if (d > 0) diffs.push_back(d);
+    if (d <= 0) continue;
+    ++positive;
+    if (static_cast<std::uint64_t>(d) < kBins) {
+      ++counts[static_cast<std::size_t>(d)];
+    } else {
+      large.push_back(d);
+    }
   }
-  if (diffs.empty()) {
+  if (positive == 0) {
     throw InputError(SourceLocation{std::string(file_name), {}, {}},
                      "all timestamps are equal; cannot measure the sampling interval");
   }
+  std::sort(large.begin(), large.end());
+  // Lower median: the element of rank (positive - 1) / 2.
+  const std::int64_t rank = (positive - 1) / 2;
+  double median = 0;
+  std::int64_t seen = 0;
+  bool found = false;
+  for (std::size_t d = 0; d < kBins && !found; ++d) {
+    seen += counts[d];
+    if (seen > rank) {
+      median = static_cast<double>(d);
+      found = true;
+    }
+  }
+  if (!found) median = static_cast<double>(large[static_cast<std::size_t>(rank - seen)]);
   // The median is robust to dropped samples and pauses; the mean of the
   // differences near it then recovers a fractional period from jittered
   // integer timestamps (60 Hz in whole ms: 16, 17, 17 -> 16.667 ms).
-  const auto mid = diffs.begin() + static_cast<std::ptrdiff_t>((diffs.size() - 1) / 2);
-  std::nth_element(diffs.begin(), mid, diffs.end());
-  const double median = static_cast<double>(*mid);
   double sum = 0;
   std::int64_t count = 0;
-  for (const TimeUs d : diffs) {
-    const auto dd = static_cast<double>(d);
-    if (dd >= 0.5 * median && dd <= 1.5 * median) {
-      sum += dd;
-      ++count;
+  const auto take = [&](double d, std::int64_t times) {
+    if (d >= 0.5 * median && d <= 1.5 * median) {
+      sum += d * static_cast<double>(times);
+      count += times;
     }
+  };
+  for (std::size_t d = 1; d < kBins; ++d) {
+    if (counts[d] != 0) take(static_cast<double>(d), counts[d]);
   }
+  for (const TimeUs d : large) take(static_cast<double>(d), 1);
   return sum / static_cast<double>(count);
 }
 
