@@ -117,6 +117,41 @@ bool usable(double x, double y, double valid_flag) {
   return !(valid_flag == 0.0);
 }
 
+// Asks for transparent huge pages on a large buffer about to be filled:
+// first-touch page faults otherwise dominate reading 10^7 samples.
+template <class T>
+void advise_huge_pages(std::vector<T>& v) {
+  constexpr std::uintptr_t kHuge = 2u << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t end = begin + v.capacity() * sizeof(T);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  if (end > first + kHuge) {
+    ::madvise(reinterpret_cast<void*>(first), (end - first) & ~(kHuge - 1), MADV_HUGEPAGE);
+  }
+}
+
+// Reserves the trace for the number of lines in `body`, estimated from the
+// mean length of its first lines (a full count would cost a pass over the
+// file); the vectors still grow if the estimate is short.
+void reserve_for(GazeTrace& trace, std::string_view body) {
+  std::size_t pos = 0, lines = 0;
+  while (pos < body.size() && lines < 256) {
+    const auto nl = body.find('\n', pos);
+    pos = nl == std::string_view::npos ? body.size() : nl + 1;
+    ++lines;
+  }
+  if (lines == 0) return;
+  const double mean_length = static_cast<double>(pos) / static_cast<double>(lines);
+  const auto expected =
+      static_cast<std::size_t>(static_cast<double>(body.size()) / mean_length * 1.1) + 64;
+  trace.reserve(expected);
+  advise_huge_pages(trace.time_us);
+  advise_huge_pages(trace.x_px);
+  advise_huge_pages(trace.y_px);
+  advise_huge_pages(trace.pupil);
+  advise_huge_pages(trace.valid);
+}
+
 // ---------------------------------------------------------- delimited text
 
 enum Role : int { kTime = 0, kX = 1, kY = 2, kPupil = 3, kValid = 4, kRoleCount = 5 };
@@ -252,10 +287,7 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
 
   GazeRecording rec;
   rec.format = delim == '\t' ? GazeFormat::tsv : GazeFormat::csv;
-  // A cheap upper bound on the number of samples avoids reallocation.
-  const std::size_t expected = static_cast<std::size_t>(
-      std::count(text.begin() + static_cast<std::ptrdiff_t>(pos), text.end(), '\n') + 1);
-  rec.trace.reserve(expected);
+  reserve_for(rec.trace, text.substr(pos));
   GazeTrace& tr = rec.trace;
 
   TimeOrderCheck order;
@@ -265,17 +297,25 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
     if (cols.index[role] >= 0) role_of[static_cast<std::size_t>(cols.index[role])] = role;
   }
   std::string_view cell_text[kRoleCount];
+  const char* const text_end = text.data() + text.size();
   while (pos < text.size()) {
-    const std::string_view line = next_line(text, pos);
     ++line_no;
-    if (line.empty() || skippable(line)) continue;
+    // Fast path: cells are scanned straight from the buffer up to '\n'; a
+    // line that may be blank or a comment is cut out first.
+    const char* p = text.data() + pos;
+    const char* end = text_end;
+    const bool cut_line = *p == '#' || *p == '\n' || *p == '\r' || *p == ' ' || *p == '\t';
+    if (cut_line) {
+      const std::string_view line = next_line(text, pos);
+      if (line.empty() || skippable(line)) continue;
+      p = line.data();
+      end = p + line.size();
+    }
     double value[kRoleCount] = {kNaN, kNaN, kNaN, kNaN, kNaN};
-    const char* p = line.data();
-    const char* const end = p + line.size();
     int field = 0;
     for (;; ++field) {
       const char* cell_end = p;
-      while (cell_end != end && *cell_end != delim) ++cell_end;
+      while (cell_end != end && *cell_end != delim && *cell_end != '\n') ++cell_end;
       const int role = role_of[static_cast<std::size_t>(field)];
       if (role >= 0) {
         const std::string_view cell(p, static_cast<std::size_t>(cell_end - p));
@@ -291,8 +331,17 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
           fail_at(file, line_no, field + 1, "column '" + cols.name[role] + "': empty time");
         }
       }
-      if (field == cols.last_needed) break;
-      if (cell_end == end) {
+      if (field == cols.last_needed) {
+        if (!cut_line) {
+          const void* nl = *cell_end == '\n' ? cell_end
+                                              : std::memchr(cell_end, '\n',
+                                                            static_cast<std::size_t>(text_end - cell_end));
+          pos = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1
+                   : text.size();
+        }
+        break;
+      }
+      if (cell_end == end || *cell_end == '\n') {
         // Name the first needed column the line does not reach.
         int missing_field = cols.last_needed;
         for (int r = 0; r < kRoleCount; ++r) {
@@ -403,7 +452,7 @@ GazeRecording parse_asc(std::string_view text, std::string_view file,
   GazeRecording rec;
   rec.format = GazeFormat::asc;
   GazeTrace& tr = rec.trace;
-  tr.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n') + 1));
+  reserve_for(tr, text);
   AscLayout layout;
   TimeOrderCheck order;
   std::size_t pos = 0;

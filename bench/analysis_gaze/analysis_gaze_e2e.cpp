@@ -6,6 +6,7 @@
 // analysis_gaze_e2e [SAMPLES] [DIR]    (defaults: 10000000, the system temp dir)
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -54,7 +55,16 @@ void write_tsv(const fs::path& path, const persuade::GazeTrace& t) {
   std::ofstream(path, std::ios::binary).write(out.data(), static_cast<std::streamsize>(out.size()));
 }
 
-double run(const std::vector<std::string>& args) {
+struct Timing {
+  double wall_s = 1e30;
+  double cpu_s = 1e30;  ///< user + system time of the child
+  void keep_best(const Timing& o) {
+    wall_s = std::min(wall_s, o.wall_s);
+    cpu_s = std::min(cpu_s, o.cpu_s);
+  }
+};
+
+Timing run(const std::vector<std::string>& args) {
   std::vector<std::string> storage{PERSUADE_EXE};
   storage.insert(storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -70,14 +80,20 @@ double run(const std::vector<std::string>& args) {
     std::exit(1);
   }
   int status = 0;
-  ::waitpid(pid, &status, 0);
-  const double s = seconds_since(start);
+  rusage usage{};
+  ::wait4(pid, &status, 0, &usage);
+  Timing timing;
+  timing.wall_s = seconds_since(start);
+  const auto tv = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  timing.cpu_s = tv(usage.ru_utime) + tv(usage.ru_stime);
   posix_spawn_file_actions_destroy(&actions);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::fprintf(stderr, "persuade failed (status %d)\n", status);
     std::exit(1);
   }
-  return s;
+  return timing;
 }
 
 double read_once(const fs::path& path) {
@@ -104,25 +120,29 @@ int main(int argc, char** argv) {
   write_tsv(gaze, persuade::bench::synthetic_gaze(samples));
   const double mb = static_cast<double>(fs::file_size(gaze)) / 1e6;
 
-  double read_best = 1e30, fix_best = 1e30, labels_best = 1e30;
+  double read_best = 1e30;
+  Timing fix, labels;
   for (int rep = 0; rep < 3; ++rep) {
     read_best = std::min(read_best, read_once(gaze));
-    fix_best =
-        std::min(fix_best, run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string()}));
-    labels_best =
-        std::min(labels_best, run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string(),
-                                   "--labels-out", (dir / "labels.tsv").string()}));
+    fix.keep_best(run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string()}));
+    labels.keep_best(run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string(),
+                          "--labels-out", (dir / "labels.tsv").string()}));
   }
   const double n = static_cast<double>(samples);
-  std::printf("file: %.1f MB\n", mb);
-  std::printf("baseline read():                  %7.3f s  %8.1f M samples/s  %7.0f MB/s\n",
+  // On a shared machine wall time includes waiting for a core; CPU time
+  // (user + system of the child, single-threaded) is the one-core figure.
+  std::printf("file: %.1f MB, %zu samples; best of 3\n", mb, samples);
+  std::printf("baseline read() of the file:   wall %7.3f s  %7.1f M samples/s  %6.0f MB/s\n",
               read_best, n / read_best / 1e6, mb / read_best);
-  std::printf(
-      "persuade fixations:               %7.3f s  %8.1f M samples/s  %7.0f MB/s  (target >= 10)\n",
-      fix_best, n / fix_best / 1e6, mb / fix_best);
-  std::printf("persuade fixations --labels-out:  %7.3f s  %8.1f M samples/s\n", labels_best,
-              n / labels_best / 1e6);
-  std::printf("ratio fixations / read baseline:  %7.2f\n", fix_best / read_best);
+  const auto line = [&](const char* name, const Timing& t) {
+    std::printf(
+        "%-30s wall %7.3f s  %7.1f M samples/s | cpu %7.3f s  %7.1f M samples/s  %6.0f MB/s\n",
+        name, t.wall_s, n / t.wall_s / 1e6, t.cpu_s, n / t.cpu_s / 1e6, mb / t.cpu_s);
+  };
+  line("persuade fixations:", fix);
+  line("  ... --labels-out:", labels);
+  std::printf("target: >= 10 M samples/s end to end; ratio cpu(fixations) / read(): %.1f\n",
+              fix.cpu_s / read_best);
   fs::remove_all(dir);
   return 0;
 }
