@@ -43,8 +43,57 @@ std::string_view trim_cell(std::string_view s) {
 // Parses a whole cell as a double. Empty cells are reported separately so
 // that callers can decide what an empty cell means.
 enum class CellStatus { ok, empty, bad };
+
+// Plain decimals ("-123.45", "16667") with at most 15 significant digits:
+// mantissa and power of ten are exact doubles, so one division gives the
+// correctly rounded value (Clinger's fast path) - the same result as
+// fast_float, without its general machinery; anything else (exponents, nan,
+// long numbers, junk) goes to fast_float. The scan also finds the end of the
+// cell at `p` (one pass over the bytes). Returns ok with cell_end at the delimiter, '\n' or end;
+// otherwise `bad` with cell_end still at the cell's end, for the full parser.
+inline CellStatus scan_plain_decimal(const char* p, const char* end, char delim, double& value,
+                                     const char*& cell_end) {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const char* q = p;
+  const bool negative = q != end && *q == '-';
+  if (negative) ++q;
+  std::uint64_t mantissa = 0;
+  int digits = 0, fraction_digits = 0;
+  bool seen_point = false;
+  for (; q != end; ++q) {
+    const auto d = static_cast<unsigned>(*q - '0');
+    if (d < 10) {
+      mantissa = mantissa * 10 + d;
+      ++digits;
+      fraction_digits += seen_point ? 1 : 0;
+    } else if (*q == '.' && !seen_point) {
+      seen_point = true;
+    } else {
+      break;
+    }
+  }
+  if (q == end || *q == delim || *q == '\n') {
+    cell_end = q;
+    if (digits > 0 && digits <= 15) {
+      const double magnitude = static_cast<double>(mantissa) / kPow10[fraction_digits];
+      value = negative ? -magnitude : magnitude;
+      return CellStatus::ok;
+    }
+    return CellStatus::bad;
+  }
+  while (q != end && *q != delim && *q != '\n') ++q;
+  cell_end = q;
+  return CellStatus::bad;
+}
+
 CellStatus parse_cell(std::string_view cell, double& value) {
   if (cell.empty()) return CellStatus::empty;
+  const char* cell_end = nullptr;
+  if (scan_plain_decimal(cell.data(), cell.data() + cell.size(), '\0', value, cell_end) ==
+      CellStatus::ok) {
+    return CellStatus::ok;
+  }
   const char* first = cell.data();
   const char* last = first + cell.size();
   if (*first == '+') ++first;
@@ -314,13 +363,13 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
     double value[kRoleCount] = {kNaN, kNaN, kNaN, kNaN, kNaN};
     int field = 0;
     for (;; ++field) {
-      const char* cell_end = p;
-      while (cell_end != end && *cell_end != delim && *cell_end != '\n') ++cell_end;
       const int role = role_of[static_cast<std::size_t>(field)];
+      const char* cell_end = p;
       if (role >= 0) {
+        CellStatus status = scan_plain_decimal(p, end, delim, value[role], cell_end);
         const std::string_view cell(p, static_cast<std::size_t>(cell_end - p));
         cell_text[role] = cell;
-        const CellStatus status = parse_cell(cell, value[role]);
+        if (status != CellStatus::ok) status = parse_cell(cell, value[role]);
         if (status == CellStatus::bad) {
           fail_at(file, line_no, field + 1,
                   "column '" + cols.name[role] + "': expected a number, got '" +
@@ -330,12 +379,15 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
         if (role == kTime && status == CellStatus::empty) {
           fail_at(file, line_no, field + 1, "column '" + cols.name[role] + "': empty time");
         }
+      } else {
+        while (cell_end != end && *cell_end != delim && *cell_end != '\n') ++cell_end;
       }
       if (field == cols.last_needed) {
         if (!cut_line) {
-          const void* nl = *cell_end == '\n' ? cell_end
-                                              : std::memchr(cell_end, '\n',
-                                                            static_cast<std::size_t>(text_end - cell_end));
+          const void* nl =
+              *cell_end == '\n'
+                  ? cell_end
+                  : std::memchr(cell_end, '\n', static_cast<std::size_t>(text_end - cell_end));
           pos = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1
                    : text.size();
         }

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
 
 #include "persuade/analysis/gaze_io.hpp"
 #include "persuade/core/error.hpp"
@@ -283,4 +286,42 @@ TEST(SampleInterval, MedianBandMeanRecoversJitteredSixtyHertz) {
   for (auto time : times) t.push_back(time, 1, 1, persuade::kNaN, true);
   // Differences: 16,17,17,16,17,17,(400 excluded),16,17 ms -> mean 16.625 ms.
   EXPECT_NEAR(pa::estimate_sample_interval_us(t), 16625.0, 1e-9);
+}
+
+TEST(GazeTsv, NumbersParseExactlyAsStrtod) {
+  // The reader's plain-decimal fast path must give the correctly rounded
+  // double, like strtod, for every form a tracker writes.
+  std::mt19937_64 rng(11);
+  std::string text = "time_us\tx_px\ty_px\n";
+  std::vector<std::string> xs;
+  const char* fixed[] = {"0.1",
+                         "-0.3",
+                         "1279.999999999",
+                         "123456789012345",
+                         "0.000000000000001",
+                         "1e3",
+                         "5.",
+                         ".5",
+                         "+7.25",
+                         "1234567890.1234567",
+                         "-0"};
+  for (std::size_t k = 0; k < 2000; ++k) {
+    std::string x;
+    if (k < std::size(fixed)) {
+      x = fixed[k];
+    } else {
+      char buf[64];
+      const int decimals = static_cast<int>(rng() % 12);
+      std::snprintf(buf, sizeof buf, "%.*f", decimals,
+                    static_cast<double>(rng() % 20000000) / 7.0 - 1e6);
+      x = buf;
+    }
+    xs.push_back(x);
+    text += std::to_string(k) + "\t" + x + "\t1\n";
+  }
+  const auto r = parse(text);
+  ASSERT_EQ(r.trace.size(), xs.size());
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    EXPECT_EQ(r.trace.x_px[k], std::strtod(xs[k].c_str(), nullptr)) << xs[k];
+  }
 }
