@@ -5,7 +5,11 @@
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <cstdio>
+#include <string>
+
 #include "persuade/analysis/fixations.hpp"
+#include "persuade/analysis/gaze_io.hpp"
 #include "persuade/analysis/trial_metrics.hpp"
 #include "synthetic_gaze.hpp"
 
@@ -50,6 +54,35 @@ std::size_t naive_paper(const GazeTrace& t) {
   }
   close();
   return fixations;
+}
+
+// The project TSV of the same trace, as persuade writes it.
+const std::string& trace_tsv() {
+  static const std::string text = [] {
+    const GazeTrace& t = trace();
+    std::string out = "time_us\tx_px\ty_px\tpupil\tvalid\n";
+    out.reserve(t.size() * 36);
+    char buf[64];
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const int n = std::snprintf(
+          buf, sizeof buf, "%lld\t%.2f\t%.2f\t3.0\t%d\n", static_cast<long long>(t.time_us[i]),
+          t.valid[i] ? t.x_px[i] : 0.0, t.valid[i] ? t.y_px[i] : 0.0, static_cast<int>(t.valid[i]));
+      out.append(buf, static_cast<std::size_t>(n));
+    }
+    return out;
+  }();
+  return text;
+}
+
+// Parsing the TSV from memory (design target: >= 200 MB/s).
+void BM_ParseTsvInMemory(benchmark::State& state) {
+  const std::string& text = trace_tsv();
+  for (auto _ : state) {
+    const auto r = pa::parse_gaze_text(text, "bench.tsv");
+    benchmark::DoNotOptimize(r.trace.x_px.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * trace().size()));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
 }
 
 // Memory floor: one pass reading every array the detector reads.
@@ -138,6 +171,7 @@ void BM_TrialMetricsOnly(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(BM_ParseTsvInMemory)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadTraceFloor)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NaiveTrigBaseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectPaper)->Unit(benchmark::kMillisecond);
