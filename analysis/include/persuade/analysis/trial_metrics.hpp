@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "persuade/analysis/roi.hpp"
 #include "persuade/core/gaze.hpp"
