@@ -277,9 +277,12 @@ struct PowerArgs {
   bool json = false;
 };
 
-void require_exactly_one_of_n_and_power(const PowerArgs& args) {
-  if (args.n.has_value() == args.power.has_value()) {
-    throw InputError("give exactly one of --n (to compute power) or --power (to compute n)");
+// Two of effect size, n and power are given; the third is computed.
+void require_two_of_three(bool effect, const PowerArgs& args, const char* effect_option) {
+  const int given = (effect ? 1 : 0) + (args.n ? 1 : 0) + (args.power ? 1 : 0);
+  if (given != 2) {
+    throw InputError(std::string("give exactly two of ") + effect_option +
+                     ", --n and --power (the third is computed)");
   }
 }
 
@@ -300,16 +303,17 @@ void print_power(nlohmann::json result, bool json) {
 }
 
 void register_power(CLI::App& stats) {
-  auto* power = stats.add_subcommand(
-      "power", "Power or required sample size (as R's pwr package); give --n or --power");
+  auto* power = stats.add_subcommand("power",
+                                     "Power, sample size or minimal effect size (as R's pwr "
+                                     "package): give two of effect, --n, --power");
   power->require_subcommand(1);
 
   auto t_args = std::make_shared<PowerArgs>();
-  auto d = std::make_shared<double>(0.0);
+  auto d = std::make_shared<std::optional<double>>();
   auto design = std::make_shared<std::string>("two-sample");
   auto alternative = std::make_shared<std::string>("two-sided");
   auto* t = power->add_subcommand("ttest", "t-test power (pwr.t.test)");
-  t->add_option("--d", *d, "Effect size: Cohen's d (paired: d_z)")->required();
+  t->add_option("--d", *d, "Effect size: Cohen's d (paired: d_z)");
   t->add_option("--n", t_args->n, "Sample size: per group (two-sample) or pairs (paired)");
   t->add_option("--power", t_args->power, "Target power, to compute the sample size");
   t->add_option("--design", *design, "two-sample (default), one-sample or paired");
@@ -317,20 +321,25 @@ void register_power(CLI::App& stats) {
   t->add_option("--alternative", *alternative, "two-sided (default), less or greater");
   t->add_flag("--json", t_args->json, "Print one JSON object");
   t->callback([t_args, d, design, alternative] {
-    require_exactly_one_of_n_and_power(*t_args);
+    require_two_of_three(d->has_value(), *t_args, "--d");
     const TTestDesign kind = parse_t_test_design(*design);
     const Alternative alt = parse_alternative(*alternative);
     nlohmann::json out{{"test", "ttest"},
                        {"design", *design},
                        {"alternative", *alternative},
-                       {"d", *d},
                        {"alpha", t_args->alpha}};
-    if (t_args->n) {
+    if (!*d) {
       out["n"] = *t_args->n;
-      out["power"] = t_test_power(*d, *t_args->n, kind, t_args->alpha, alt);
-    } else {
       out["power"] = *t_args->power;
-      out["n"] = t_test_sample_size(*d, *t_args->power, kind, t_args->alpha, alt);
+      out["d"] = t_test_effect_size(*t_args->n, *t_args->power, kind, t_args->alpha, alt);
+    } else if (t_args->n) {
+      out["d"] = **d;
+      out["n"] = *t_args->n;
+      out["power"] = t_test_power(**d, *t_args->n, kind, t_args->alpha, alt);
+    } else {
+      out["d"] = **d;
+      out["power"] = *t_args->power;
+      out["n"] = t_test_sample_size(**d, *t_args->power, kind, t_args->alpha, alt);
       out["n_rounded_up"] = std::ceil(out["n"].get<double>() - 1e-9);
     }
     print_power(out, t_args->json);
@@ -338,23 +347,29 @@ void register_power(CLI::App& stats) {
 
   auto a_args = std::make_shared<PowerArgs>();
   auto groups = std::make_shared<int>(0);
-  auto f = std::make_shared<double>(0.0);
+  auto f = std::make_shared<std::optional<double>>();
   auto* a = power->add_subcommand("anova", "One-way ANOVA power (pwr.anova.test)");
   a->add_option("--groups", *groups, "Number of groups k (>= 2)")->required();
-  a->add_option("--f", *f, "Effect size: Cohen's f = sqrt(eta^2 / (1 - eta^2))")->required();
+  a->add_option("--f", *f, "Effect size: Cohen's f = sqrt(eta^2 / (1 - eta^2))");
   a->add_option("--n", a_args->n, "Observations per group");
   a->add_option("--power", a_args->power, "Target power, to compute n per group");
   a->add_option("--alpha", a_args->alpha, "Significance level (default 0.05)");
   a->add_flag("--json", a_args->json, "Print one JSON object");
   a->callback([a_args, groups, f] {
-    require_exactly_one_of_n_and_power(*a_args);
-    nlohmann::json out{{"test", "anova"}, {"groups", *groups}, {"f", *f}, {"alpha", a_args->alpha}};
-    if (a_args->n) {
+    require_two_of_three(f->has_value(), *a_args, "--f");
+    nlohmann::json out{{"test", "anova"}, {"groups", *groups}, {"alpha", a_args->alpha}};
+    if (!*f) {
       out["n"] = *a_args->n;
-      out["power"] = anova_power(*groups, *a_args->n, *f, a_args->alpha);
-    } else {
       out["power"] = *a_args->power;
-      out["n"] = anova_sample_size(*groups, *f, *a_args->power, a_args->alpha);
+      out["f"] = anova_effect_size(*groups, *a_args->n, *a_args->power, a_args->alpha);
+    } else if (a_args->n) {
+      out["f"] = **f;
+      out["n"] = *a_args->n;
+      out["power"] = anova_power(*groups, *a_args->n, **f, a_args->alpha);
+    } else {
+      out["f"] = **f;
+      out["power"] = *a_args->power;
+      out["n"] = anova_sample_size(*groups, **f, *a_args->power, a_args->alpha);
       out["n_rounded_up"] = std::ceil(out["n"].get<double>() - 1e-9);
     }
     print_power(out, a_args->json);

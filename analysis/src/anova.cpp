@@ -156,13 +156,23 @@ struct Fit {
 };
 
 // Least squares by column-pivoting Householder QR (rank-revealing, no
-// normal equations), with one step of iterative refinement.
+// normal equations). The fitted values are the projection of y onto the
+// first rank() pivoted columns, Q_r Q_rᵀ y, applied twice (the second pass on
+// the residual refines the first). Eigen's solve() is not used: it decides
+// the rank with its own, far smaller threshold and turns an aliased column
+// (an empty cell in a Type I model) into huge, meaningless coefficients.
 Fit least_squares(const MatrixXd& x, const MatrixXd& y) {
   Eigen::ColPivHouseholderQR<MatrixXd> qr(x);
   qr.setThreshold(1e-10);
-  MatrixXd beta = qr.solve(y);
-  beta += qr.solve(MatrixXd(y - x * beta));
-  return {qr.rank(), x * beta};
+  const Index rank = qr.rank();
+  const auto project = [&](const MatrixXd& v) {
+    MatrixXd coefficients = qr.householderQ().transpose() * v;
+    coefficients.bottomRows(coefficients.rows() - rank).setZero();
+    return MatrixXd(qr.householderQ() * coefficients);
+  };
+  MatrixXd fitted = project(y);
+  fitted += project(y - fitted);
+  return {rank, std::move(fitted)};
 }
 
 double squared_norm_compensated(const MatrixXd& m) {

@@ -62,6 +62,23 @@ double solve_for_n(const std::function<double(double)>& power, double target, do
   return 0.5 * (bracket.first + bracket.second);
 }
 
+// Solves power(x) = target for x in [low, high], power increasing in x.
+double solve_in_bracket(const std::function<double(double)>& power, double target, double low,
+                        double high, const char* what) {
+  const double at_low = power(low) - target;
+  const double at_high = power(high) - target;
+  if (at_low >= 0 || at_high <= 0) {
+    throw InputError(std::string(what) + ": power " + std::to_string(target) +
+                     " is not reachable with any effect size in [" + std::to_string(low) + ", " +
+                     std::to_string(high) + "]");
+  }
+  std::uintmax_t iterations = 200;
+  const auto f = [&](double x) { return power(x) - target; };
+  const auto bracket = bm::tools::toms748_solve(f, low, high, at_low, at_high,
+                                                bm::tools::eps_tolerance<double>(50), iterations);
+  return 0.5 * (bracket.first + bracket.second);
+}
+
 }  // namespace
 
 TTestDesign parse_t_test_design(std::string_view text) {
@@ -103,6 +120,16 @@ double t_test_sample_size(double d, double power, TTestDesign design, double alp
                      power, 2 + 1e-10, "t-test sample size");
 }
 
+double t_test_effect_size(double n, double power, TTestDesign design, double alpha,
+                          Alternative alternative) {
+  require_alpha(alpha);
+  require_power(power);
+  const double sign = alternative == Alternative::less ? -1.0 : 1.0;
+  return sign * solve_in_bracket(
+                    [&](double d) { return t_test_power(sign * d, n, design, alpha, alternative); },
+                    power, 1e-7, 10, "t-test effect size");
+}
+
 double anova_power(int groups, double n_per_group, double f, double alpha) {
   require_alpha(alpha);
   if (groups < 2)
@@ -123,6 +150,13 @@ double anova_sample_size(int groups, double f, double power, double alpha) {
   if (!(f > 0) || !std::isfinite(f)) throw InputError("effect size f must be a positive number");
   return solve_for_n([&](double n) { return anova_power(groups, n, f, alpha); }, power, 2 + 1e-10,
                      "ANOVA sample size");
+}
+
+double anova_effect_size(int groups, double n_per_group, double power, double alpha) {
+  require_alpha(alpha);
+  require_power(power);
+  return solve_in_bracket([&](double f) { return anova_power(groups, n_per_group, f, alpha); },
+                          power, 1e-7, 100, "ANOVA effect size");
 }
 
 double f2_power(double u, double v, double f2, double alpha) {

@@ -114,6 +114,7 @@ DataTable DataTable::parse(std::string_view text, std::string source_name) {
   if (!reader.next(fields, line)) {
     throw InputError(SourceLocation{table.source_, {}, {}}, "empty file (expected a header line)");
   }
+  table.header_line_ = line;
   for (std::size_t c = 0; c < fields.size(); ++c) {
     const SourceLocation where{table.source_, line, static_cast<std::int64_t>(c + 1)};
     if (fields[c].empty()) throw InputError(where, "empty column name in the header");
@@ -151,7 +152,8 @@ std::size_t DataTable::require_column(std::string_view name) const {
     for (std::size_t c = 0; c < names_.size(); ++c) hint += (c ? ", " : " ") + names_[c];
     hint += ")";
   }
-  throw InputError(SourceLocation{source_, 1, {}}, "no column '" + std::string(name) + "'" + hint);
+  throw InputError(SourceLocation{source_, header_line_, {}},
+                   "no column '" + std::string(name) + "'" + hint);
 }
 
 double DataTable::number(std::size_t row, std::size_t column) const {
@@ -219,7 +221,7 @@ SourceLocation DataTable::location(std::size_t row, std::size_t column) const {
 }
 
 SourceLocation DataTable::header_location(std::size_t column) const {
-  return SourceLocation{source_, 1, static_cast<std::int64_t>(column + 1)};
+  return SourceLocation{source_, header_line_, static_cast<std::int64_t>(column + 1)};
 }
 
 }  // namespace persuade::analysis

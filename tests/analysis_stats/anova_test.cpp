@@ -170,15 +170,17 @@ TEST(FactorialAnova, EmptyCellIsRejectedForTypeIIAndIII) {
 }
 
 TEST(FactorialAnova, TypeIWithAnEmptyCellDropsTheAliasedInteraction) {
-  // Same data: A:B is not estimable (df 0) and is left out, as R's anova.
+  // Same design: A:B is not estimable (df 0) and is left out, as R's anova.
+  // R: d <- data.frame(y = c(1, 2, 3, 4, 5, 6.5), A = c("a","a","b","b","b","a"),
+  //    B = c("x","y","x","x","x","y")); anova(lm(y ~ A * B, d))
   const std::vector<double> y{1, 2, 3, 4, 5, 6.5};
   const std::vector<Factor> f{{"A", {"a", "a", "b", "b", "b", "a"}},
                               {"B", {"x", "y", "x", "x", "x", "y"}}};
   const AnovaResult r = factorial_anova(y, f, SsType::type1);
-  ASSERT_EQ(r.effects.size(), 2u);
-  EXPECT_EQ(r.effects[0].source, "A");
-  EXPECT_EQ(r.effects[1].source, "B");
-  EXPECT_EQ(r.df_residual, 3);
+  expect_effects(r,
+                 {{"A", 1, 1.0416666666666659, 0.2577319587628864, 0.64665321689659838},
+                  {"B", 1, 7.041666666666659, 1.7422680412371114, 0.27853294910799348}},
+                 3, 12.125000000000002);
 }
 
 TEST(FactorialAnova, FactorWithOneLevelIsRejected) {

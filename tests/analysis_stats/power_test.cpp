@@ -38,6 +38,22 @@ TEST(AnovaPower, MatchesPwrAnovaTest) {
   EXPECT_NEAR(anova_power(4, n, 0.25), 0.8, 1e-12);
 }
 
+TEST(EffectSize, MinimalDetectableEffectMatchesTheExactRootOfPwr) {
+  // Exact roots by uniroot(tol = 1e-14) on pwr's formulas; pwr's own
+  // pwr.t.test(n = 18, power = 0.8, type = "paired")$d = 0.70072006517251284
+  // and pwr.anova.test(k = 3, n = 20, power = 0.8)$f = 0.4114930944648863.
+  const double d = t_test_effect_size(18, 0.8, TTestDesign::paired);
+  EXPECT_NEAR(d, 0.70072250079497533, 1e-10);
+  EXPECT_NEAR(d, 0.70072006517251284, 1e-5);
+  EXPECT_NEAR(t_test_effect_size(20, 0.9, TTestDesign::two_sample, 0.05, Alternative::greater),
+              0.9423988047118288, 1e-10);
+  EXPECT_NEAR(t_test_effect_size(20, 0.9, TTestDesign::two_sample, 0.05, Alternative::less),
+              -0.9423988047118288, 1e-10);
+  const double f = anova_effect_size(3, 20, 0.8);
+  EXPECT_NEAR(f, 0.41149180457029416, 1e-8);  // noncentral F: R's 1e-9 power accuracy
+  EXPECT_NEAR(f, 0.4114930944648863, 1e-5);
+}
+
 TEST(F2Power, MatchesPwrF2Test) {
   EXPECT_NEAR(f2_power(2, 50, 0.15), 0.68667683872217, 1e-9);
 }

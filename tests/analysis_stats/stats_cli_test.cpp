@@ -117,6 +117,10 @@ TEST(StatsCli, PowerAndSampleSizeMatchPwr) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["n"].get<double>(), 44.599274299020145, 1e-6);
   EXPECT_EQ(j["n_rounded_up"].get<double>(), 45);
+  r = run_persuade(
+      {"stats", "power", "ttest", "--n", "18", "--power", "0.8", "--design", "paired", "--json"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["d"].get<double>(), 0.70072250079497533, 1e-10);
 }
 
 TEST(StatsCli, AdjustMatchesPAdjust) {
@@ -225,7 +229,7 @@ TEST_F(StatsCliBadInput, ImpossibleOptions) {
                    "give exactly one of --paired COL1,COL2, --groups COL --dv COL or "
                    "--one-sample MU --dv COL");
   expect_bad_input({"stats", "power", "ttest", "--d", "0.5", "--n", "10", "--power", "0.8"},
-                   "give exactly one of --n (to compute power) or --power (to compute n)");
+                   "give exactly two of --d, --n and --power (the third is computed)");
   expect_bad_input({"stats", "power", "anova", "--groups", "1", "--f", "0.25", "--n", "10"},
                    "a one-way ANOVA needs at least 2 groups, got 1");
 }

@@ -39,6 +39,24 @@ TEST(DataTable, LinesCountBlankLinesAndMultiLineCells) {
             "t.csv:5:2: column 'b': expected a number, got 'oops'");
 }
 
+TEST(DataTable, HeaderLocationCountsBlankLinesBeforeTheHeader) {
+  const DataTable t = DataTable::parse("\n\nscore,group\n1,a\n", "h.csv");
+  EXPECT_EQ(t.header_location(1).to_string(), "h.csv:3:2");
+  EXPECT_EQ(t.line_of_row(0), 4);
+  EXPECT_EQ(error_of([&] { t.require_column("x"); }),
+            "h.csv:3: no column 'x' (columns: score, group)");
+}
+
+TEST(DataTable, CentredNumbersKeepDigitsLostToLeadingConstants) {
+  // 1000000000000.4 − 1000000000000.3 is 0.1 to ~1e-7 in long double, but
+  // only ~1e-4 after rounding each value to double (ulp at 1e12 ≈ 1.2e-4).
+  const DataTable t = DataTable::parse("v\n1000000000000.3\n1000000000000.4\n", "c.csv");
+  const auto c = t.centred_numbers("v");
+  EXPECT_EQ(c.reference, 1000000000000.3);
+  EXPECT_EQ(c.deviations[0], 0.0);
+  EXPECT_NEAR(c.deviations[1], 0.1, 1e-6);
+}
+
 TEST(DataTable, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(error_of([] { DataTable::parse("", "e.csv"); }),
             "e.csv: empty file (expected a header line)");

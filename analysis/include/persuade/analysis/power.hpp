@@ -28,11 +28,19 @@ double t_test_power(double d, double n, TTestDesign design, double alpha = 0.05,
 double t_test_sample_size(double d, double power, TTestDesign design, double alpha = 0.05,
                           Alternative alternative = Alternative::two_sided);
 
+/// Smallest |d| reaching `power` with n (the minimal detectable effect, as
+/// pwr.t.test(n =, power =)); negative for Alternative::less.
+double t_test_effect_size(double n, double power, TTestDesign design, double alpha = 0.05,
+                          Alternative alternative = Alternative::two_sided);
+
 /// Power of a one-way ANOVA with k ≥ 2 groups of n (real, > 1) each and
 /// Cohen's f (f = sqrt(η² / (1 − η²))).
 double anova_power(int groups, double n_per_group, double f, double alpha = 0.05);
 /// Real n per group reaching `power`.
 double anova_sample_size(int groups, double f, double power, double alpha = 0.05);
+
+/// Smallest Cohen's f reaching `power` with k groups of n.
+double anova_effect_size(int groups, double n_per_group, double power, double alpha = 0.05);
 
 /// Power of the F test of u numerator and v denominator df with effect f².
 double f2_power(double u, double v, double f2, double alpha = 0.05);

@@ -74,7 +74,7 @@ class DataTable {
   std::int64_t line_of_row(std::size_t row) const { return line_of_row_[row]; }
   /// file:line:column of a cell (column 1-based in the message).
   SourceLocation location(std::size_t row, std::size_t column) const;
-  /// file:1:column of a column's header cell.
+  /// file:line:column of a column's header cell (line 1 unless blank lines precede it).
   SourceLocation header_location(std::size_t column) const;
 
  private:
@@ -82,6 +82,7 @@ class DataTable {
   std::vector<std::string> names_;
   std::vector<std::string> cells_;  // row-major, row_count × column_count
   std::vector<std::int64_t> line_of_row_;
+  std::int64_t header_line_ = 1;
 };
 
 }  // namespace persuade::analysis
