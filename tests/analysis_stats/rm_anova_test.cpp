@@ -111,6 +111,35 @@ TEST(MixedAnova, UnbalancedGroupsUseTypeIIIAsAfex) {
                    0.088864373162609644, 1.0364614820118272, 0.088714954486315792}});
 }
 
+TEST(MixedAnova, TwoWithinAndAnUnbalancedBetweenFactorMatchAfex) {
+  // rm_anova2 with Group = g1 for subjects 1-4 and g2 for 5-10.
+  const DataTable t = load_stats_table("pingouin/rm_anova2.csv");
+  const std::vector<std::string> subjects = t.texts("Subject");
+  Factor group{"Group", {}};
+  for (const auto& s : subjects) group.values.push_back(std::stoi(s) <= 4 ? "g1" : "g2");
+  const RepeatedMeasuresDesign design{
+      {"Subject", subjects}, {{"Time", t.texts("Time")}, {"Metric", t.texts("Metric")}}, {group}};
+  expect_effects(repeated_measures_anova(t.numbers("Performance"), design),
+                 {{"Group", 1, 8, 0.20538054233299533, 0.66245162725500639, 0.025029983834802191,
+                   0.016722408026755915},
+                  {"Time", 1, 8, 32.769126607989136, 0.00044177599621557075, 0.80377308356582944,
+                   0.26322201145124491},
+                  {"Group:Time", 1, 8, 0.59320243737305223, 0.46331820352022979,
+                   0.069031591155484823, 0.0064257518223507096},
+                  {"Metric", 2, 16, 25.205735041101086, 1.1350503063884928e-05, 0.75907776201617483,
+                   0.36866687245836033, 0.9493184168951263, 1.7835924597292183e-05,
+                   1.236423000328055, 1.1350503063884928e-05},
+                  {"Group:Metric", 2, 16, 0.36428981074364325, 0.70030514848876613,
+                   0.043552987639874155, 0.0083689946666104416, 0.9493184168951263,
+                   0.68996782212077412, 1.236423000328055, 0.70030514848876613},
+                  {"Time:Metric", 2, 16, 12.014682900236226, 0.00065152365061720246,
+                   0.60029344257532158, 0.088927290217201763, 0.71869869130567821,
+                   0.0027330799445372191, 0.8332499376485204, 0.001520046924502749},
+                  {"Group:Time:Metric", 2, 16, 0.36838088315464401, 0.69757095009738235,
+                   0.044020568410812436, 0.0029837951896605815, 0.71869869130567821,
+                   0.63200667738865968, 0.8332499376485204, 0.66137426662018095}});
+}
+
 TEST(RepeatedMeasuresAnova, SeveralObservationsPerCellAreAveragedFirst) {
   // Duplicating every row of rm_anova2 leaves the cell means, hence the
   // whole table, unchanged (afex averages the same way).

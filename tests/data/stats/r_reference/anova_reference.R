@@ -24,3 +24,8 @@ du <- d[!(d$Subject %in% 0:4), ]
 rm("mixed unbalanced", aov_ez("Subject", "Scores", du, within="Time", between="Group", anova_table=list(correction="none", es=c("ges","pes"))))
 d <- read.csv(file.path(P, "unbalanced_2x3x2.csv"))
 show("u232 B*A I", anova(lm(y ~ B * A, d)))
+# Two within factors and an unbalanced between factor: rm_anova2 with
+# Group = g1 for subjects 1-4, g2 for 5-10.
+d <- read.csv(file.path(P, "pingouin", "rm_anova2.csv"), fileEncoding="UTF-8-BOM")
+d$Group <- ifelse(d$Subject <= 4, "g1", "g2")
+rm("rm_anova2 + Group", aov_ez("Subject", "Performance", d, within=c("Time","Metric"), between="Group", anova_table=list(correction="none", es=c("ges","pes"))))
