@@ -10,4 +10,4 @@ persuade_test(analysis_stats_tests
     correction_test.cpp
     stats_cli_test.cpp
   LIBS persuade::analysis nlohmann_json::nlohmann_json
-  LABELS analysis stats)
+  LABELS analysis)
