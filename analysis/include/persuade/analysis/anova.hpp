@@ -80,8 +80,9 @@ AnovaResult one_way_anova(std::span<const double> y, const Factor& group);
 
 /// Between-subjects factorial ANOVA with all interactions of `factors`
 /// (1 to 4 factors). Type II and III need every cell of the design to hold
-/// at least one observation; Type I accepts empty cells only when the
-/// model stays estimable (otherwise it throws too).
+/// at least one observation. Type I accepts empty cells: a term that is not
+/// estimable loses degrees of freedom and is left out when none remain (as
+/// R's anova(lm(...))).
 AnovaResult factorial_anova(std::span<const double> y, std::span<const Factor> factors,
                             SsType ss_type = SsType::type3);
 
