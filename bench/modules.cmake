@@ -1,1 +1,2 @@
 # Benchmark folders, one per module (merged by union across branches).
+add_subdirectory(stimulus)

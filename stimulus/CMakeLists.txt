@@ -16,6 +16,7 @@ persuade_module(stimulus
     src/gl_context_egl.cpp
     src/glfw_window.cpp
     src/image.cpp
+    src/image_set.cpp
     src/presenter.cpp
     src/renderer.cpp
     src/roi_selection.cpp

@@ -16,3 +16,9 @@ persuade_test(stimulus_presenter_tests
   SOURCES presenter_test.cpp x_display.cpp
   LIBS persuade::stimulus X11::X11 X11::Xtst
   LABELS stimulus window)
+
+find_package(nlohmann_json REQUIRED)
+persuade_test(stimulus_cli_tests
+  SOURCES render_cli_test.cpp
+  LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes nlohmann_json::nlohmann_json
+  LABELS stimulus)

@@ -1,0 +1,4 @@
+# Stimulus benchmarks: a driver printing figures (see docs/rendering.md).
+add_executable(stimulus_bench stimulus_bench.cpp ${PROJECT_SOURCE_DIR}/tests/stimulus/procedural_meshes.cpp)
+target_include_directories(stimulus_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/stimulus)
+target_link_libraries(stimulus_bench PRIVATE persuade::stimulus persuade_warnings)
