@@ -439,10 +439,10 @@ TrialResult Presenter::run_trial(const Trial& trial) {
   TrialResult result;
   p.current_trial = trial.index;
   const std::size_t first_frame = p.frames.size();
-  const auto abort = [&]() {
+  const auto abort = [&](std::string why = {}) {
     result.aborted = true;
     result.dropped_frames = p.dropped_since(first_frame);
-    p.emit(PresenterEventKind::aborted, p.clock.now_us());
+    p.emit(PresenterEventKind::aborted, p.clock.now_us(), kNaN, kNaN, std::move(why));
     p.current_trial = -1;
     return result;
   };
@@ -453,6 +453,10 @@ TrialResult Presenter::run_trial(const Trial& trial) {
   std::optional<Click> click;
   while (!click) {
     if (p.abort_requested) return abort();
+    if (trial.click_timeout_s &&
+        double(p.clock.now_us() - result.fixation_onset_us) >= *trial.click_timeout_s * 1e6) {
+      return abort("click timeout");
+    }
     if (!p.clicks.empty()) {
       click = p.clicks.front();
       p.clicks.erase(p.clicks.begin());
@@ -469,8 +473,16 @@ TrialResult Presenter::run_trial(const Trial& trial) {
          trial.label.empty() ? std::string() : "image=" + trial.label);
   result.stimulus_frames = 1;
   const TimeUs offset_due = result.stimulus_onset_us + TimeUs(std::llround(trial.duration_s * 1e6));
-  // The last stimulus frame is the one whose successor would reach the offset.
-  while (double(p.frames.back().flip_us) + 1.5 * p.timing.period_us < double(offset_due)) {
+  // Paced: the offset is the flip whose deadline is round(duration / period)
+  // grid steps after the onset's (exact, whatever the swap latencies). With
+  // vsync: the last stimulus frame is the one whose successor reaches the offset.
+  const std::int64_t onset_grid = p.grid_index;
+  const auto periods = std::int64_t(std::llround(trial.duration_s * 1e6 / p.timing.period_us));
+  const auto more_stimulus_frames = [&]() {
+    if (!p.timing.vsync) return p.grid_index + 1 < onset_grid + periods;
+    return double(p.frames.back().flip_us) + 1.5 * p.timing.period_us < double(offset_due);
+  };
+  while (more_stimulus_frames()) {
     if (p.abort_requested) return abort();
     p.flip();
     ++result.stimulus_frames;

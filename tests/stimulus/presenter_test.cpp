@@ -101,6 +101,7 @@ TEST(Presenter, ThreeTrialsWithSyntheticClicksAndVirtualPhotodiode) {
       trial.label = "gradient.png";
       trial.duration_s = 0.5;
       trial.blank_s = 0.2;
+      trial.click_timeout_s = 10.0;
       results.push_back(presenter.run_trial(trial));
     }
     frames = presenter.frames();
@@ -112,16 +113,28 @@ TEST(Presenter, ThreeTrialsWithSyntheticClicksAndVirtualPhotodiode) {
     EXPECT_FALSE(r.aborted);
     EXPECT_GT(r.click_us, r.fixation_onset_us);
     EXPECT_GT(r.stimulus_onset_us, r.click_us);
-    // 0.5 s = 30 frame periods at 60 Hz: the offset flip is the 30th period
-    // after the onset flip (late frames are dropped, not extending the trial).
-    const double shown_periods =
-        double(r.stimulus_offset_us - r.stimulus_onset_us) / timing.period_us;
-    if (r.dropped_frames == 0) {
-      EXPECT_EQ(r.stimulus_frames, 30);
-      EXPECT_NEAR(shown_periods, 30.0, 0.2);
-    } else {
-      EXPECT_NEAR(shown_periods, 30.0, 1.0 + r.dropped_frames);
+    // 0.5 s = 30 frame periods at 60 Hz: the offset flip is due exactly 30
+    // pacing deadlines after the onset flip (late frames are dropped, not
+    // appended); measured flip times agree within a period on a busy machine.
+    const FrameRecord* onset = nullptr;
+    const FrameRecord* offset = nullptr;
+    for (const auto& f : frames) {
+      if (f.flip_us == r.stimulus_onset_us) onset = &f;
+      if (f.flip_us == r.stimulus_offset_us) offset = &f;
     }
+    ASSERT_TRUE(onset != nullptr && offset != nullptr);
+    int dropped_while_shown = 0;
+    for (const auto* f = onset + 1; f <= offset; ++f) dropped_while_shown += f->dropped_before;
+    // Exactly 30 deadlines, unless the (busy) machine stalled a flip past the
+    // offset deadline; such flips report the frames they missed. Exact frame
+    // accounting on a deterministic clock: StallTest below.
+    const double deadline_periods =
+        double(offset->deadline_us - onset->deadline_us) / timing.period_us;
+    EXPECT_GE(deadline_periods, 30.0 - 1e-4);
+    EXPECT_LE(deadline_periods, 30.0 + dropped_while_shown + 1e-4);
+    EXPECT_NEAR(double(r.stimulus_offset_us - r.stimulus_onset_us),
+                deadline_periods * timing.period_us, timing.period_us);
+    EXPECT_LE(r.stimulus_frames, 30);
   }
   // Events in protocol order per trial; clicks by mouse and by key.
   std::vector<std::string> kinds;
@@ -152,33 +165,63 @@ TEST(Presenter, ThreeTrialsWithSyntheticClicksAndVirtualPhotodiode) {
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), std::ptrdiff_t(frames.size()) + 1);
 }
 
-TEST(Presenter, InjectedFiftyMillisecondStallIsThreeDroppedFramesAt60Hz) {
+/// Advances a ManualClock by a fixed cost per flip, so frame timing is
+/// deterministic while the flips themselves still go through X.
+class FrameCost final : public PresenterSink {
+ public:
+  FrameCost(ManualClock& clock, ScriptedSubject& subject) : clock_(clock), subject_(subject) {}
+  void on_event(const PresenterEvent& e) override { subject_.on_event(e); }
+  void on_frame(const FrameRecord& f) override {
+    clock_.advance_by(1000);  // 1 ms of drawing and swapping per frame
+    subject_.on_frame(f);
+  }
+
+ private:
+  ManualClock& clock_;
+  ScriptedSubject& subject_;
+};
+
+struct StallCase {
+  TimeUs stall_us;
+  int expected_dropped;
+};
+
+class StallTest : public ::testing::TestWithParam<StallCase> {};
+
+TEST_P(StallTest, InjectedStallIsReportedAsTheMissedFrames) {
   if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
-  SteadyClock clock;
+  // 60 Hz pacing on a deterministic clock; every frame costs 1 ms after its
+  // flip. A stall of S ms after frame k ends at g_k + 1 + S ms; the next
+  // flip waits for the first deadline after that. 50 ms: deadlines k+1..k+3
+  // have passed, the frame goes out at k+4: interval 66.7 ms, 3 dropped;
+  // 30 ms: out at k+2, 1 dropped; 10 ms: on time at k+1.
+  ManualClock clock(1'000'000);
   ScriptedSubject subject;
   subject.stall_at_stimulus_frame = 10;
-  subject.stall_us = 50000;
-  Presenter presenter(test_config(), clock, &subject);
+  subject.stall_us = GetParam().stall_us;
+  FrameCost sink(clock, subject);
+  Presenter presenter(test_config(), clock, &sink);
   subject.presenter = &presenter;
   const Image image = gradient_image(64, 64);
   Trial trial;
   trial.image = &image;
   trial.duration_s = 0.4;
   trial.blank_s = 0.1;
+  trial.click_timeout_s = 600.0;
   const TrialResult result = presenter.run_trial(trial);
-  ASSERT_GE(subject.stall_frame, 0);
+  ASSERT_FALSE(result.aborted);
+  ASSERT_GE(subject.stall_frame, 1);
   const FrameRecord& after = presenter.frames()[std::size_t(subject.stall_frame)];
-  // The stall ends just after the third missed deadline (3 x 16.67 ms = 50 ms
-  // after the previous flip plus drawing time), so the frame goes out on the
-  // fourth: interval 66.7 ms -> round(4.0) - 1 = 3 dropped.
-  EXPECT_EQ(after.dropped_before, 3);
-  EXPECT_NEAR(double(after.interval_us), 4e6 / 60, 0.5e6 / 60);  // within half a period
-  int sum = 0;
-  for (const auto& f : presenter.frames()) sum += f.trial == 0 ? f.dropped_before : 0;
-  EXPECT_EQ(result.dropped_frames, sum);
-  EXPECT_GE(result.dropped_frames, 3);
-  EXPECT_EQ(presenter.total_dropped_frames(), sum);
+  EXPECT_EQ(after.dropped_before, GetParam().expected_dropped) << "interval " << after.interval_us;
+  EXPECT_EQ(result.dropped_frames, GetParam().expected_dropped);  // no other late frame
+  EXPECT_EQ(presenter.total_dropped_frames(), GetParam().expected_dropped);
+  // The trial keeps its duration: the stall costs frames, not time.
+  EXPECT_NEAR(double(result.stimulus_offset_us - result.stimulus_onset_us), 0.4e6, 2.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Presenter, StallTest,
+                         ::testing::Values(StallCase{50'000, 3}, StallCase{10'000, 0},
+                                           StallCase{30'000, 1}));
 
 TEST(Presenter, CalibrationTargetWaitsForClickAtCursor) {
   if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";

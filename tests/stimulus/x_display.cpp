@@ -42,8 +42,9 @@ Display* test_display() {
 
 bool ensure_x_display() {
   static const bool ok = [] {
-    const char* current = std::getenv("DISPLAY");
-    if (current != nullptr && *current != '\0') return display_works();
+    // A private Xvfb per test process, even when DISPLAY is set: tests that
+    // move the pointer and click must not share a screen with other tests
+    // running in parallel. Without Xvfb, fall back to DISPLAY.
     int fds[2];
     if (pipe(fds) != 0) return false;
     const std::string fd_arg = std::to_string(fds[1]);
@@ -51,14 +52,18 @@ bool ensure_x_display() {
                           "1280x1024x24", "-nolisten",  "tcp",          "-noreset", nullptr};
     if (posix_spawnp(&g_xvfb_pid, "Xvfb", nullptr, nullptr, const_cast<char**>(argv), environ) !=
         0) {
-      return false;
+      close(fds[0]);
+      close(fds[1]);
+      g_xvfb_pid = 0;
+      const char* current = std::getenv("DISPLAY");
+      return current != nullptr && *current != '\0' && display_works();
     }
     close(fds[1]);
     char buffer[32] = {};
     const ssize_t n = read(fds[0], buffer, sizeof buffer - 1);
     close(fds[0]);
-    if (n <= 0) return false;
     std::atexit(stop_xvfb);
+    if (n <= 0) return false;
     const std::string display = ":" + std::to_string(std::atoi(buffer));
     setenv("DISPLAY", display.c_str(), 1);
     return display_works();

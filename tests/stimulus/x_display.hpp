@@ -1,6 +1,7 @@
 #pragma once
-// Window tests need an X display: use $DISPLAY, or start a private Xvfb
-// (1280x1024x24) for the test binary when none is set.
+// Window tests that send X input need a screen of their own: each test
+// process starts a private Xvfb (1280x1024x24), falling back to $DISPLAY
+// when Xvfb is not installed.
 namespace persuade::testing {
 
 /// Ensures DISPLAY names a working X server; returns false (and the test

@@ -112,6 +112,9 @@ struct Trial {
   std::string label;             ///< goes into the stimulus_onset detail
   double duration_s = 5.0;
   double blank_s = 1.0;
+  /// Give up waiting for the click after this long (the trial then returns
+  /// aborted, with an "aborted" event, detail "click timeout"); unset = wait.
+  std::optional<double> click_timeout_s;
 };
 
 struct TrialResult {
