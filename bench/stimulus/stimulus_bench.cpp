@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <numeric>
 #include <vector>
 
@@ -40,12 +41,13 @@ double median(std::vector<double> v) {
 }
 
 double median_render_ms(Renderer& renderer, int handle, RenderStyle style, int width, int height,
-                        int reps) {
+                        int reps, int msaa = 4) {
   RenderOptions options;
   options.camera = CameraSpec::parse("eye=2,1.6,3.2;target=0,0,0;up=0,1,0;fov=35");
   options.camera.width = width;
   options.camera.height = height;
   options.style = style;
+  options.msaa_samples = msaa;
   renderer.render(handle, options);  // warm-up (buffers, contour data)
   std::vector<double> times;
   for (int i = 0; i < reps; ++i) {
@@ -60,6 +62,7 @@ void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* na
   const int handle = renderer.upload(mesh);
   const double full = median_render_ms(renderer, handle, RenderStyle::lambert, 1280, 1024, 9);
   const double quarter = median_render_ms(renderer, handle, RenderStyle::lambert, 640, 512, 9);
+  const double no_msaa = median_render_ms(renderer, handle, RenderStyle::lambert, 1280, 1024, 9, 1);
   const double contours = median_render_ms(renderer, handle, RenderStyle::contours, 1280, 1024, 5);
   std::printf("%s (%lld vertices, %lld triangles):\n", name,
               static_cast<long long>(mesh.vertex_count()),
@@ -68,6 +71,7 @@ void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* na
       "  lambert 1280x1024, 4x MSAA + mask pass + readback: %.1f ms (640x512 baseline %.1f ms, "
       "ratio %.2f)\n",
       full, quarter, full / quarter);
+  std::printf("  lambert 1280x1024 without MSAA: %.1f ms\n", no_msaa);
   std::printf("  contours 1280x1024 (per-view kappa_r on the CPU + draw): %.1f ms\n", contours);
 }
 
@@ -106,6 +110,8 @@ void presenter_jitter() {
 }  // namespace
 
 int main() {
+  const auto cpu_start = std::clock();
+  const auto wall_start = WallClock::now();
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
   Renderer renderer(GlBackend::egl);
@@ -122,5 +128,9 @@ int main() {
       "suggestive-contour precomputation (curvature tensors + derivatives), %zu vertices: %.2f s\n",
       tensors.size(), ms_since(start) / 1000.0);
   presenter_jitter();
+  // On a shared machine the wall time per render grows with the load; the
+  // CPU/wall ratio tells how much of the two cores this process got.
+  std::printf("process CPU time / wall time: %.2f\n",
+              double(std::clock() - cpu_start) / CLOCKS_PER_SEC / (ms_since(wall_start) / 1000.0));
   return 0;
 }
