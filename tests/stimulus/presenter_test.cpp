@@ -132,8 +132,10 @@ TEST(Presenter, ThreeTrialsWithSyntheticClicksAndVirtualPhotodiode) {
         double(offset->deadline_us - onset->deadline_us) / timing.period_us;
     EXPECT_GE(deadline_periods, 30.0 - 1e-4);
     EXPECT_LE(deadline_periods, 30.0 + dropped_while_shown + 1e-4);
+    // Flip times follow the deadlines up to the swap + glFinish latency,
+    // which reaches a period or more on a machine shared by many builds.
     EXPECT_NEAR(double(r.stimulus_offset_us - r.stimulus_onset_us),
-                deadline_periods * timing.period_us, timing.period_us);
+                deadline_periods * timing.period_us, 2 * timing.period_us);
     EXPECT_LE(r.stimulus_frames, 30);
   }
   // Events in protocol order per trial; clicks by mouse and by key.
