@@ -8,7 +8,7 @@ persuade_test(stimulus_render_tests
 
 persuade_test(stimulus_contour_tests
   SOURCES contours_test.cpp
-  LIBS persuade::stimulus persuade_stimulus_test_meshes
+  LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes
   LABELS stimulus)
 
 find_package(X11 REQUIRED)

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "persuade/filter/mesh_io.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
 #include "persuade/stimulus/image.hpp"
 #include "persuade/stimulus/renderer.hpp"
@@ -184,6 +185,53 @@ TEST(SuggestiveContours, TorusLinesLieOnAnalyticLocusWithinTwoPixels) {
   }
   ASSERT_GT(strong_visible, 100);
   EXPECT_GE(found, 0.95 * strong_visible) << found << " of " << strong_visible;
+}
+
+/// Fraction of ink pixels of `a` with an ink pixel of `b` within 2 px.
+double ink_matched_fraction(const Image& a, const Image& b) {
+  const auto ink_a = ink_pixels(a, 128);
+  if (ink_a.empty()) return 0;
+  int matched = 0;
+  for (const auto& [x, y] : ink_a) {
+    bool near = false;
+    for (int dy = -2; dy <= 2 && !near; ++dy)
+      for (int dx = -2; dx <= 2 && !near; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        near = xx >= 0 && yy >= 0 && xx < b.width && yy < b.height && b.at(xx, yy) < 128;
+      }
+    matched += near ? 1 : 0;
+  }
+  return double(matched) / double(ink_a.size());
+}
+
+TEST(SuggestiveContours, BunnyHasContoursStableUnderATinyCameraChange) {
+  PERSUADE_REQUIRE_SHARED_DATA();
+  const auto bunny =
+      filter::read_mesh(persuade::testing::shared_data_dir() / "meshes" / "stanford-bunny.obj");
+  Vec3 center;
+  double radius = 0;
+  bounding_sphere(bunny.V, center, radius);
+  const auto camera_at = [&](double angle_deg) {
+    const double a = angle_deg * kPi / 180.0, d = 3.0 * radius;
+    CameraSpec c;
+    c.eye = center + Vec3{d * std::sin(a), 0.2 * d, d * std::cos(a)};
+    c.target = center;
+    c.fov_deg = 40;
+    c.width = 320;
+    c.height = 256;
+    return c;
+  };
+  RenderOptions options = suggestive_only("size=320x256");
+  options.keep_depth = false;
+  options.camera = camera_at(20.0);
+  const RenderResult a = shared_renderer().render(bunny, options);
+  options.camera = camera_at(20.3);
+  const RenderResult b = shared_renderer().render(bunny, options);
+  if (std::getenv("PERSUADE_DUMP_IMAGES") != nullptr) write_png("/tmp/bunny_contours.png", a.color);
+  EXPECT_GT(ink_pixels(a.color, 128).size(), 150u);  // suggestive contours present
+  // 0.3 degrees moves the surface by ~1 px here: the lines move with it.
+  EXPECT_GT(ink_matched_fraction(a.color, b.color), 0.85);
+  EXPECT_GT(ink_matched_fraction(b.color, a.color), 0.85);
 }
 
 }  // namespace
