@@ -2,3 +2,4 @@
 # command group. Listed by hand.
 target_sources(persuade PRIVATE main.cpp cli_support.cpp commands_version.cpp)
 target_sources(persuade PRIVATE commands_export.cpp)
+target_sources(persuade PRIVATE commands_store.cpp)

@@ -6,6 +6,7 @@
 #include <zlib.h>
 #include <csignal>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -293,6 +294,64 @@ TEST_F(StoreExport, DiskFullMidExportLeavesNoPartialDirectory) {
     for (const auto& e : fs::directory_iterator(dir.path())) left.push_back(e.path().filename());
     EXPECT_EQ(left, std::vector<std::string>{"study.persuade"}) << format;
   }
+}
+
+}  // namespace
+}  // namespace persuade::store
+
+namespace persuade::store {
+namespace {
+
+using persuade::testing::run_persuade;
+using persuade::testing::TempDir;
+using persuade::testing::write_text;
+using namespace persuade::store::testing;
+
+TEST(StoreInfo, CountsWhatTheStoreHolds) {
+  TempDir dir;
+  const auto path = dir / "study.persuade";
+  make_populated_store(path);
+  const StoreCounts c = StoreReader(path).counts();
+  EXPECT_EQ(c.subjects, 2);
+  EXPECT_EQ(c.included_subjects, 1);
+  EXPECT_EQ(c.sessions, 2);
+  EXPECT_EQ(c.trial_attempts, 4);
+  EXPECT_EQ(c.complete_trials, 3);
+  EXPECT_EQ(c.samples, 1200);
+  EXPECT_EQ(c.messages, 4);
+  EXPECT_EQ(c.calibrations, 2);
+  EXPECT_EQ(c.validations, 2);
+  EXPECT_TRUE(looks_like_recording_store(path));
+  write_text(dir / "trials.csv", "subject,image_set\n");
+  EXPECT_FALSE(looks_like_recording_store(dir / "trials.csv"));
+  EXPECT_FALSE(looks_like_recording_store(dir / "missing"));
+}
+
+TEST(StoreInfo, CliPrintsJsonAfterAFullCheck) {
+  TempDir dir;
+  const auto path = dir / "study.persuade";
+  make_populated_store(path);
+  const auto r = run_persuade({"store", "info", path.string(), "--check", "full", "--json"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["integrity"], "ok");
+  EXPECT_EQ(j["protocol_version"], "1.0");
+  EXPECT_EQ(j["seeds"]["validation"], 18446744073709551615u);
+  EXPECT_EQ(j["samples"], 1200);
+  EXPECT_EQ(j["complete_trials"], 3);
+}
+
+TEST(StoreInfo, CliCorruptStoreIsOneLineExitTwo) {
+  TempDir dir;
+  const auto path = dir / "study.persuade";
+  make_populated_store(path);
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 3);
+  const auto r = run_persuade({"store", "info", path.string()});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(r.err.rfind("persuade: " + path.string() + ": corrupt recording store (", 0), 0u)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.out, "");
 }
 
 }  // namespace

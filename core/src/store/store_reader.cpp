@@ -1,5 +1,8 @@
 #include "persuade/core/store/store_reader.hpp"
 
+#include <cstring>
+#include <fstream>
+
 #include "persuade/core/error.hpp"
 #include "sqlite.hpp"
 
@@ -392,6 +395,34 @@ std::vector<ValidationRecord> StoreReader::validations(std::int64_t session_id) 
       p.reset();
     }
     return out;
+  });
+}
+
+bool looks_like_recording_store(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  std::ifstream in(path, std::ios::binary);
+  char head[16] = {};
+  in.read(head, sizeof head);
+  return in.gcount() == sizeof head && std::memcmp(head, "SQLite format 3", 16) == 0;
+}
+
+StoreCounts StoreReader::counts() const {
+  return impl_->guarded([&] {
+    const Database& db = impl_->db;
+    StoreCounts c;
+    c.subjects = db.query_int("SELECT count(*) FROM subject");
+    c.included_subjects = db.query_int("SELECT count(*) FROM subject WHERE status = 'included'");
+    c.sessions = db.query_int("SELECT count(*) FROM session");
+    c.trial_attempts = db.query_int("SELECT count(*) FROM trial");
+    c.complete_trials = db.query_int(
+        "SELECT count(DISTINCT subject_code || char(9) || position) FROM trial WHERE status = "
+        "'complete'");
+    c.samples = db.query_int("SELECT count(*) FROM sample");
+    c.messages = db.query_int("SELECT count(*) FROM message");
+    c.calibrations = db.query_int("SELECT count(*) FROM calibration");
+    c.validations = db.query_int("SELECT count(*) FROM validation");
+    return c;
   });
 }
 

@@ -29,6 +29,24 @@ namespace persuade::store {
 /// indexes against tables); none: header and schema version only.
 enum class IntegrityCheck { none, quick, full };
 
+/// True when `path` is a regular file starting with the SQLite header, i.e.
+/// something to open with StoreReader rather than a CSV/TSV (lets
+/// `persuade analyze STORE|TRIALS.csv` tell its inputs apart by content).
+bool looks_like_recording_store(const std::filesystem::path& path);
+
+/// Row counts of a store (for `persuade store info` and status lines).
+struct StoreCounts {
+  std::int64_t subjects = 0;
+  std::int64_t included_subjects = 0;
+  std::int64_t sessions = 0;
+  std::int64_t trial_attempts = 0;
+  std::int64_t complete_trials = 0;  ///< complete_trials(true).size()
+  std::int64_t samples = 0;
+  std::int64_t messages = 0;
+  std::int64_t calibrations = 0;
+  std::int64_t validations = 0;
+};
+
 class StoreReader {
  public:
   explicit StoreReader(const std::filesystem::path& path,
@@ -85,6 +103,8 @@ class StoreReader {
 
   std::vector<CalibrationRecord> calibrations(std::int64_t session_id) const;
   std::vector<ValidationRecord> validations(std::int64_t session_id) const;
+
+  StoreCounts counts() const;
 
   /// Runs PRAGMA integrity_check; returns "ok" or the problems, one per line.
   std::string integrity_check() const;
