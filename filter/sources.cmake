@@ -1,1 +1,13 @@
 # Sources of persuade::filter, one per line (merged by union across branches).
+list(APPEND FILTER_SOURCES src/mesh_io.cpp)
+list(APPEND FILTER_SOURCES src/mesh_check.cpp)
+list(APPEND FILTER_SOURCES src/normals.cpp)
+list(APPEND FILTER_SOURCES src/curvature.cpp)
+list(APPEND FILTER_SOURCES src/neighbors.cpp)
+list(APPEND FILTER_SOURCES src/subdivision.cpp)
+list(APPEND FILTER_SOURCES src/procedural.cpp)
+list(APPEND FILTER_SOURCES src/topology.cpp)
+list(APPEND FILTER_SOURCES src/saliency_common.cpp)
+list(APPEND FILTER_SOURCES src/saliency.cpp)
+list(APPEND FILTER_SOURCES src/saliency_reference.cpp)
+set_source_files_properties(src/saliency.cpp src/saliency_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
