@@ -15,8 +15,9 @@ persuade_test(store_tests
     nlohmann_json::nlohmann_json
   LABELS store)
 
-# Forks and kills child processes; kept apart so it can run on its own.
+# Forks and kills child processes and asserts a real-time bound (100 ms), so
+# it is labelled "timing" and left out of the sanitizer pass.
 persuade_test(store_crash_tests
   SOURCES store_crash_test.cpp
   LIBS persuade::core persuade_store_fixture
-  LABELS store crash)
+  LABELS store crash timing)

@@ -247,3 +247,31 @@ TEST_F(StoreRoundTrip, IntegrityCheckIsOk) {
 
 }  // namespace
 }  // namespace persuade::store
+
+namespace persuade::store {
+namespace {
+
+TEST(StoreConcurrency, AReaderSeesCommittedSamplesWhileTheWriterRecords) {
+  persuade::testing::TempDir dir;
+  const auto path = dir / "live.persuade";
+  auto store = RecordingStore::create(path, testing::make_study());
+  store->add_subject(testing::make_subject("S01", 0));
+  SessionRecord s;
+  s.subject_code = "S01";
+  const auto session = store->begin_session(s);
+  for (std::int64_t i = 0; i < 120; ++i) store->record_sample(session, testing::make_sample(i));
+  store->flush();
+  const StoreReader reader(path);
+  EXPECT_EQ(reader.sample_count(session), 120);
+  for (std::int64_t i = 120; i < 240; ++i) store->record_sample(session, testing::make_sample(i));
+  store->flush();
+  EXPECT_EQ(reader.sample_count(session), 240);
+  // Closing with a reader attached leaves the file in WAL mode; the reader
+  // keeps reading and a later reader opens it.
+  store->close();
+  EXPECT_EQ(reader.sample_count(session), 240);
+  EXPECT_EQ(StoreReader(path, IntegrityCheck::full).sample_count(session), 240);
+}
+
+}  // namespace
+}  // namespace persuade::store

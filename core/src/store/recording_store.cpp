@@ -341,7 +341,8 @@ struct RecordingStore::Impl {
     // (exports, the analysis) then need no -wal/-shm files beside it. This
     // needs exclusive access; with a reader attached it fails and the file
     // simply stays in WAL mode, which is equally safe.
-    if (!has_failed.load()) {
+    if (!has_failed.load() && db.handle()) {
+      sqlite3_busy_timeout(db.handle(), 0);  // a reader attached: give up at once
       try {
         db.exec("PRAGMA journal_mode = DELETE");
       } catch (const SqliteFailure&) {
