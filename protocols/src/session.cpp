@@ -6,6 +6,7 @@
 #include <deque>
 #include <numeric>
 #include <random>
+#include <set>
 
 #include "persuade/core/error.hpp"
 #include "persuade/core/store/recording_store.hpp"
@@ -203,7 +204,14 @@ void Runner::assign_subject() {
   int slot = 0;
   if (existing) {
     slot = static_cast<int>(existing->order_index);
-    out_.first_position = reader.first_unfinished_position(o_.subject).value_or(p_.ordering.trials + 1);
+    // The first position without a complete (or excluded) attempt; positions
+    // never begun are not in the store, so count up from 1.
+    std::set<int> done;
+    for (const auto& t : reader.trial_attempts(o_.subject)) {
+      if (t.status != store::TrialStatus::incomplete) done.insert(t.position);
+    }
+    out_.first_position = 1;
+    while (done.count(out_.first_position)) ++out_.first_position;
   } else {
     slot = free_order_slot(reader);
     store::SubjectRecord subject;
