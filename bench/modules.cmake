@@ -1,3 +1,4 @@
 # Benchmark folders, one per module (merged by union across branches).
 add_subdirectory(store)
 add_subdirectory(analysis_gaze)
+add_subdirectory(filter_core)
