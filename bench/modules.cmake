@@ -2,3 +2,4 @@
 add_subdirectory(store)
 add_subdirectory(analysis_gaze)
 add_subdirectory(filter_core)
+add_subdirectory(stimulus)

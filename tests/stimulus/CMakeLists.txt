@@ -1,0 +1,24 @@
+add_library(persuade_stimulus_test_meshes STATIC procedural_meshes.cpp render_test_support.cpp)
+target_link_libraries(persuade_stimulus_test_meshes PUBLIC persuade::stimulus persuade_warnings)
+
+persuade_test(stimulus_render_tests
+  SOURCES renderer_test.cpp
+  LIBS persuade::stimulus persuade_stimulus_test_meshes
+  LABELS stimulus)
+
+persuade_test(stimulus_contour_tests
+  SOURCES contours_test.cpp
+  LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes
+  LABELS stimulus)
+
+find_package(X11 REQUIRED)
+persuade_test(stimulus_presenter_tests
+  SOURCES presenter_test.cpp x_display.cpp
+  LIBS persuade::stimulus X11::X11 X11::Xtst
+  LABELS stimulus window)
+
+find_package(nlohmann_json REQUIRED)
+persuade_test(stimulus_cli_tests
+  SOURCES render_cli_test.cpp
+  LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes nlohmann_json::nlohmann_json
+  LABELS stimulus)
