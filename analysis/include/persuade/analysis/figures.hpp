@@ -1,0 +1,68 @@
+#pragma once
+// The report's figures as PNG bytes (drawn with OpenCV, which stays private
+// to this module): a Fig. 6-style grouped bar chart with error bars and
+// Fig. 7-style fixation heat maps over a stimulus.
+//
+// Thread safety: pure functions of their arguments.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace persuade::analysis {
+
+/// One group of bars (an image set): one value and error half-width per
+/// series (method). NaN values draw no bar.
+struct BarGroup {
+  std::string label;
+  std::vector<double> values;
+  std::vector<double> errors;  ///< half-length of the error bar, same units as values
+};
+
+struct BarChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> series;  ///< legend labels, one per bar within a group
+  std::vector<BarGroup> groups;
+  double y_max = 0;  ///< 0: from the data (largest value + error, rounded up)
+  int width_px = 900;
+  int height_px = 560;
+};
+
+/// PNG bytes of the chart. Throws InputError when a group's values/errors
+/// do not match the series count.
+std::string render_bar_chart_png(const BarChart& chart);
+
+/// A fixation in stimulus-image pixels with its weight (duration).
+struct WeightedPoint {
+  double u = 0;
+  double v = 0;
+  double weight_ms = 0;
+};
+
+struct HeatmapOptions {
+  double sigma_px = 32.0;  ///< Gaussian blob SD in stimulus-image px
+  double max_alpha = 0.65; ///< opacity of the hottest spot; transparent where nothing was seen
+  std::string title;       ///< drawn in the top-left corner (may be empty)
+};
+
+/// Reads `stimulus_png`, accumulates a duration-weighted Gaussian blob per
+/// point, normalises to the maximum, colours it (OpenCV JET: blue cold, red
+/// hot) and alpha-blends it over the stimulus with opacity proportional to
+/// the density. Outlines of every mask in `roi_masks` (non-zero pixels) are
+/// drawn in white. Returns PNG bytes. Throws InputError when an image cannot
+/// be read.
+std::string render_fixation_heatmap_png(const std::filesystem::path& stimulus_png,
+                                        const std::vector<WeightedPoint>& points,
+                                        const std::vector<std::filesystem::path>& roi_masks,
+                                        const HeatmapOptions& options);
+
+/// Width and height of a PNG/any image OpenCV reads; throws InputError
+/// "<path>: cannot read image".
+struct ImageSize {
+  int width = 0;
+  int height = 0;
+};
+ImageSize read_image_size(const std::filesystem::path& path);
+
+}  // namespace persuade::analysis

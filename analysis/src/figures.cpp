@@ -1,0 +1,187 @@
+#include "persuade/analysis/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "persuade/core/error.hpp"
+
+namespace persuade::analysis {
+namespace {
+
+std::string encode_png(const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", image, bytes)) throw RunError("cannot encode PNG");
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+cv::Mat read_image(const std::filesystem::path& path, int flags) {
+  cv::Mat image = cv::imread(path.string(), flags);
+  if (image.empty()) throw InputError(SourceLocation{path.string(), {}, {}}, "cannot read image");
+  return image;
+}
+
+// A "nice" axis maximum: 1, 2, 2.5 or 5 times a power of ten, >= v.
+double nice_ceiling(double v) {
+  if (!(v > 0)) return 1.0;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(v)));
+  for (const double step : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    if (step * magnitude >= v) return step * magnitude;
+  }
+  return 10 * magnitude;
+}
+
+const cv::Scalar kSeriesColours[] = {{170, 170, 170}, {200, 140, 60}, {40, 90, 220},
+                                     {80, 170, 80},   {160, 80, 160}};
+
+void put_text(cv::Mat& image, const std::string& text, cv::Point origin, double scale,
+              cv::Scalar colour = {30, 30, 30}, int thickness = 1) {
+  cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
+}
+
+int text_width(const std::string& text, double scale) {
+  int baseline = 0;
+  return cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline).width;
+}
+
+}  // namespace
+
+std::string render_bar_chart_png(const BarChart& chart) {
+  const std::size_t series = chart.series.size();
+  double data_max = 0;
+  for (const BarGroup& g : chart.groups) {
+    if (g.values.size() != series || g.errors.size() != series) {
+      throw InputError("bar chart group '" + g.label + "': expected " + std::to_string(series) +
+                       " values and errors");
+    }
+    for (std::size_t i = 0; i < series; ++i) {
+      if (std::isfinite(g.values[i])) {
+        data_max = std::max(data_max, g.values[i] + (std::isfinite(g.errors[i]) ? g.errors[i] : 0));
+      }
+    }
+  }
+  const double y_max = chart.y_max > 0 ? chart.y_max : nice_ceiling(data_max * 1.05);
+  cv::Mat image(chart.height_px, chart.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int left = 80, right = 20, top = 50, bottom = 80;
+  const int plot_w = chart.width_px - left - right, plot_h = chart.height_px - top - bottom;
+  const auto y_of = [&](double v) {
+    return top + plot_h - static_cast<int>(std::lround(plot_h * std::clamp(v / y_max, 0.0, 1.0)));
+  };
+  put_text(image, chart.title, {left, 30}, 0.7, {0, 0, 0}, 2);
+  // Axes, ticks and horizontal grid lines.
+  for (int tick = 0; tick <= 5; ++tick) {
+    const double v = y_max * tick / 5.0;
+    const int y = y_of(v);
+    cv::line(image, {left, y}, {left + plot_w, y}, {225, 225, 225}, 1);
+    char label[32];
+    std::snprintf(label, sizeof label, "%g", v);
+    put_text(image, label, {left - 10 - text_width(label, 0.5), y + 5}, 0.5);
+  }
+  cv::line(image, {left, top}, {left, top + plot_h}, {0, 0, 0}, 2);
+  cv::line(image, {left, top + plot_h}, {left + plot_w, top + plot_h}, {0, 0, 0}, 2);
+  // y label, rotated: draw horizontally then rotate a strip.
+  {
+    const int strip_w = std::max(1, text_width(chart.y_label, 0.55) + 10);
+    cv::Mat strip(24, strip_w, CV_8UC3, cv::Scalar(255, 255, 255));
+    put_text(strip, chart.y_label, {5, 18}, 0.55);
+    cv::Mat rotated;
+    cv::rotate(strip, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int y0 = std::max(0, top + plot_h / 2 - rotated.rows / 2);
+    const int h = std::min(rotated.rows, image.rows - y0);
+    rotated(cv::Rect(0, 0, rotated.cols, h)).copyTo(image(cv::Rect(8, y0, rotated.cols, h)));
+  }
+  const std::size_t groups = chart.groups.size();
+  if (groups > 0 && series > 0) {
+    const double group_w = static_cast<double>(plot_w) / static_cast<double>(groups);
+    const double bar_w = group_w * 0.75 / static_cast<double>(series);
+    for (std::size_t g = 0; g < groups; ++g) {
+      const double x0 = left + g * group_w + group_w * 0.125;
+      for (std::size_t s = 0; s < series; ++s) {
+        const double v = chart.groups[g].values[s];
+        if (!std::isfinite(v)) continue;
+        const int bx0 = static_cast<int>(x0 + s * bar_w), bx1 = static_cast<int>(x0 + (s + 1) * bar_w) - 3;
+        cv::rectangle(image, {bx0, y_of(v)}, {bx1, top + plot_h}, kSeriesColours[s % 5], cv::FILLED);
+        cv::rectangle(image, {bx0, y_of(v)}, {bx1, top + plot_h}, {60, 60, 60}, 1);
+        const double e = chart.groups[g].errors[s];
+        if (std::isfinite(e) && e > 0) {
+          const int cx = (bx0 + bx1) / 2, y_hi = y_of(v + e), y_lo = y_of(v - e);
+          cv::line(image, {cx, y_hi}, {cx, y_lo}, {0, 0, 0}, 2);
+          cv::line(image, {cx - 6, y_hi}, {cx + 6, y_hi}, {0, 0, 0}, 2);
+          cv::line(image, {cx - 6, y_lo}, {cx + 6, y_lo}, {0, 0, 0}, 2);
+        }
+      }
+      const std::string& label = chart.groups[g].label;
+      put_text(image, label,
+               {static_cast<int>(left + (g + 0.5) * group_w) - text_width(label, 0.6) / 2,
+                top + plot_h + 25},
+               0.6);
+    }
+  }
+  // Legend below the axis.
+  int lx = left;
+  for (std::size_t s = 0; s < series; ++s) {
+    const int ly = chart.height_px - 22;
+    cv::rectangle(image, {lx, ly - 12}, {lx + 16, ly + 2}, kSeriesColours[s % 5], cv::FILLED);
+    put_text(image, chart.series[s], {lx + 22, ly}, 0.55);
+    lx += 40 + text_width(chart.series[s], 0.55);
+  }
+  return encode_png(image);
+}
+
+std::string render_fixation_heatmap_png(const std::filesystem::path& stimulus_png,
+                                        const std::vector<WeightedPoint>& points,
+                                        const std::vector<std::filesystem::path>& roi_masks,
+                                        const HeatmapOptions& options) {
+  const cv::Mat stimulus = read_image(stimulus_png, cv::IMREAD_COLOR);
+  cv::Mat density = cv::Mat::zeros(stimulus.size(), CV_32F);
+  // Splat weights at the fixation pixels, then one Gaussian blur = sum of blobs.
+  for (const WeightedPoint& p : points) {
+    const int u = static_cast<int>(std::floor(p.u)), v = static_cast<int>(std::floor(p.v));
+    if (u < 0 || v < 0 || u >= density.cols || v >= density.rows || !(p.weight_ms > 0)) continue;
+    density.at<float>(v, u) += static_cast<float>(p.weight_ms);
+  }
+  cv::GaussianBlur(density, density, cv::Size(0, 0), options.sigma_px);
+  double max_density = 0;
+  cv::minMaxLoc(density, nullptr, &max_density);
+  cv::Mat result = stimulus.clone();
+  if (max_density > 0) {
+    cv::Mat normalised, grey, colours;
+    density.convertTo(normalised, CV_32F, 1.0 / max_density);
+    normalised.convertTo(grey, CV_8U, 255.0);
+    cv::applyColorMap(grey, colours, cv::COLORMAP_JET);
+    for (int y = 0; y < result.rows; ++y) {
+      for (int x = 0; x < result.cols; ++x) {
+        const float a = static_cast<float>(options.max_alpha) *
+                        std::min(1.0f, normalised.at<float>(y, x) * 1.5f);
+        const cv::Vec3b s = stimulus.at<cv::Vec3b>(y, x), c = colours.at<cv::Vec3b>(y, x);
+        cv::Vec3b& out = result.at<cv::Vec3b>(y, x);
+        for (int ch = 0; ch < 3; ++ch) out[ch] = cv::saturate_cast<uchar>(s[ch] * (1 - a) + c[ch] * a);
+      }
+    }
+  }
+  for (const auto& mask_path : roi_masks) {
+    cv::Mat mask = read_image(mask_path, cv::IMREAD_GRAYSCALE);
+    if (mask.size() != result.size()) {
+      throw InputError(SourceLocation{mask_path.string(), {}, {}},
+                       "mask size differs from the stimulus image");
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask != 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(result, contours, -1, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  }
+  if (!options.title.empty()) {
+    put_text(result, options.title, {10, 26}, 0.6, {0, 0, 0}, 4);
+    put_text(result, options.title, {10, 26}, 0.6, {255, 255, 255}, 1);
+  }
+  return encode_png(result);
+}
+
+ImageSize read_image_size(const std::filesystem::path& path) {
+  const cv::Mat image = read_image(path, cv::IMREAD_UNCHANGED);
+  return {image.cols, image.rows};
+}
+
+}  // namespace persuade::analysis
