@@ -1,0 +1,74 @@
+#include "persuade/analysis/demo.hpp"
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "persuade/core/atomic_output.hpp"
+#include "persuade/core/error.hpp"
+
+namespace persuade::analysis {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kDemoMarker = "persuade-demo.json";
+
+void check_demo_dir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) throw RunError(SourceLocation{dir.string(), {}, {}}, "cannot create folder: " + ec.message());
+    return;
+  }
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(SourceLocation{dir.string(), {}, {}}, "exists and is not a folder");
+  }
+  if (!fs::is_empty(dir, ec) && !fs::is_regular_file(dir / kDemoMarker, ec)) {
+    throw InputError(SourceLocation{dir.string(), {}, {}},
+                     "folder exists and is not a persuade demo folder; choose another -o");
+  }
+}
+
+// Generates into a temporary sibling and swaps it onto `study_dir`.
+SyntheticStudy generate_replacing(const fs::path& study_dir, const SyntheticStudyOptions& options,
+                                  Progress& progress) {
+  fs::path temp = study_dir;
+  temp += ".tmp-" + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(temp, ec);
+  try {
+    SyntheticStudy study = generate_synthetic_study(temp, options, progress);
+    fs::remove_all(study_dir, ec);
+    fs::rename(temp, study_dir, ec);
+    if (ec) throw RunError(SourceLocation{study_dir.string(), {}, {}}, "cannot rename into place");
+    study.trials_csv = study_dir / "TRIALS.csv";
+    return study;
+  } catch (...) {
+    fs::remove_all(temp, ec);
+    throw;
+  }
+}
+
+}  // namespace
+
+DemoResult run_demo(const fs::path& dir, const DemoOptions& options, Progress& progress) {
+  check_demo_dir(dir);
+  DemoResult result;
+  result.study = generate_replacing(dir / "study", options.study, progress);
+  AnalyzeOptions analysis = options.analysis;
+  analysis.display = options.study.display;
+  analysis.study_note = result.study.description +
+                        " The images are OpenCV drawings and the gaze comes from a stochastic "
+                        "observer that is told the ROI; nothing here is evidence about the "
+                        "persuasion filter.";
+  result.summary = analyze_trials(result.study.trials_csv, dir / "report", analysis, progress);
+  result.report_index = dir / "report" / "index.html";
+  nlohmann::json marker{{"generator", "persuade demo"},
+                        {"subjects", options.study.subjects},
+                        {"seed", options.study.seed},
+                        {"description", result.study.description}};
+  write_file_atomically(dir / kDemoMarker, marker.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace persuade::analysis
