@@ -1,3 +1,4 @@
 # Test folders, one per module (merged by union across branches).
 add_subdirectory(core)
 add_subdirectory(app)
+add_subdirectory(analysis_report)

@@ -1,0 +1,106 @@
+// `persuade analyze TRIALS.csv -o REPORT_DIR`: wiring only; the work is in
+// persuade::analysis::analyze_trials (analysis/report.hpp).
+#include <iostream>
+#include <memory>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "persuade/analysis/report.hpp"
+#include "persuade/core/atomic_output.hpp"
+#include "persuade/core/error.hpp"
+
+namespace persuade::app {
+namespace {
+
+struct AnalyzeArgs {
+  std::string trials_csv;
+  std::string output;
+  std::string display;
+  std::string detector = "paper";
+  double velocity_deg_s = 15.0;
+  double merge_px = 15.0;
+  double min_ms = 133.0;
+  double max_track_loss_percent = 25.0;
+  int ss_type = 3;
+  double heatmap_sigma_deg = 1.0;
+  std::string gaze_format = "auto";
+  std::string columns;
+  bool json = false;
+};
+
+analysis::AnalyzeOptions to_options(const AnalyzeArgs& a) {
+  analysis::AnalyzeOptions o;
+  if (!a.display.empty()) o.display = DisplayGeometry::parse(a.display);
+  o.fixation.detector = analysis::parse_detector(a.detector);
+  o.fixation.velocity_threshold_deg_s = a.velocity_deg_s;
+  o.fixation.merge_px = a.merge_px;
+  o.fixation.min_duration_ms = a.min_ms;
+  o.metrics.max_track_loss_percent = a.max_track_loss_percent;
+  o.ss_type = static_cast<analysis::SsType>(a.ss_type);
+  o.heatmap_sigma_deg = a.heatmap_sigma_deg;
+  o.gaze.format = analysis::parse_gaze_format(a.gaze_format);
+  if (!a.columns.empty()) o.gaze.columns = analysis::ColumnMapping::parse(a.columns);
+  o.command_line = "persuade analyze " + a.trials_csv + " -o " + a.output + " --display " +
+                   o.display.to_string() + " --detector " + a.detector + " --velocity " +
+                   std::to_string(a.velocity_deg_s) + " --merge-px " + std::to_string(a.merge_px) +
+                   " --min-ms " + std::to_string(a.min_ms) + " --max-track-loss " +
+                   std::to_string(a.max_track_loss_percent) + " --ss-type " +
+                   std::to_string(a.ss_type);
+  return o;
+}
+
+void run_analyze(const AnalyzeArgs& a) {
+  const analysis::AnalyzeOptions options = to_options(a);
+  const auto progress = make_terminal_progress(a.json);
+  const analysis::AnalysisSummary summary =
+      analysis::analyze_trials(a.trials_csv, a.output, options, *progress);
+  if (a.json) {
+    nlohmann::json j = nlohmann::json::parse(read_file(summary.report_dir / "summary.json"));
+    j["report_dir"] = summary.report_dir.string();
+    j["files"] = summary.files;
+    print_json(j);
+    return;
+  }
+  std::cout << "Analysed " << summary.trials.size() << " trials of " << summary.subjects
+            << " subjects (" << summary.excluded_trials << " excluded).\n"
+            << "Report: " << (summary.report_dir / "index.html").string() << '\n';
+}
+
+}  // namespace
+
+void register_analyze_commands(CLI::App& root) {
+  auto args = std::make_shared<AnalyzeArgs>();
+  auto* cmd = root.add_subcommand(
+      "analyze",
+      "The paper's Tables 1-3, Fig. 6 and Fig. 7 from a TRIALS.csv (docs/analysis.md)");
+  cmd->add_option("TRIALS", args->trials_csv, "TRIALS.csv: one row per (subject, trial)")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "Report folder (written atomically)")->required();
+  cmd->add_option("--display", args->display,
+                  "Display geometry WxHpx,WxHmm,Dmm (default: the paper's "
+                  "1280x1024px,337.9x270.3mm,609.6mm)");
+  cmd->add_option("--detector", args->detector, "Fixation detector: paper, ivt-smoothed or idt")
+      ->capture_default_str();
+  cmd->add_option("--velocity", args->velocity_deg_s, "Saccade velocity threshold, deg/s")
+      ->capture_default_str();
+  cmd->add_option("--merge-px", args->merge_px, "Fixation merge radius, screen px")
+      ->capture_default_str();
+  cmd->add_option("--min-ms", args->min_ms, "Shortest fixation kept, ms")->capture_default_str();
+  cmd->add_option("--max-track-loss", args->max_track_loss_percent,
+                  "Trials with more track loss (% of samples) are excluded")
+      ->capture_default_str();
+  cmd->add_option("--ss-type", args->ss_type, "Sums of squares of the between-subjects ANOVAs")
+      ->check(CLI::IsMember({1, 2, 3}))
+      ->capture_default_str();
+  cmd->add_option("--heatmap-sigma", args->heatmap_sigma_deg,
+                  "Heat-map blob SD, degrees of visual angle")
+      ->capture_default_str();
+  cmd->add_option("--gaze-format", args->gaze_format, "Gaze files: auto, tsv, csv or asc")
+      ->capture_default_str();
+  cmd->add_option("--columns", args->columns,
+                  "Generic CSV/TSV gaze columns: time=NAME[:s|ms|us],x=NAME,y=NAME[,valid=NAME]");
+  cmd->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
+  cmd->callback([args] { run_analyze(*args); });
+}
+
+}  // namespace persuade::app

@@ -1,0 +1,157 @@
+// `persuade analyze` and `persuade demo` as a user runs them: bad input is
+// one line naming file, line and column, exit status 2, and no output.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "persuade/analysis/synthetic_study.hpp"
+#include "persuade/core/text.hpp"
+#include "test_support.hpp"
+
+namespace pa = persuade::analysis;
+namespace fs = std::filesystem;
+using persuade::testing::read_text;
+using persuade::testing::run_persuade;
+using persuade::testing::TempDir;
+using persuade::testing::write_text;
+
+namespace {
+
+// A 4-subject synthetic study in <tmp>/study, generated once per test.
+class AnalyzeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pa::SyntheticStudyOptions options;
+    options.subjects = 4;
+    options.seed = 5;
+    persuade::NullProgress progress;
+    pa::generate_synthetic_study(study(), options, progress);
+    original_csv_ = read_text(study() / "TRIALS.csv");
+  }
+  fs::path study() const { return dir_.path() / "study"; }
+
+  // Replaces `from` by `to` once in the line of TRIALS.csv numbered `line`.
+  void edit_line(int line, const std::string& from, const std::string& to) {
+    auto lines = persuade::text::split(original_csv_, '\n');
+    std::string out;
+    for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+      std::string l(lines[static_cast<std::size_t>(i)]);
+      if (i + 1 == line) {
+        const auto at = l.find(from);
+        ASSERT_NE(at, std::string::npos) << l;
+        l.replace(at, from.size(), to);
+      }
+      out += l;
+      if (i + 1 < static_cast<int>(lines.size())) out += '\n';
+    }
+    write_text(study() / "TRIALS.csv", out);
+  }
+
+  // Runs analyze in the study folder; expects exit 2 with `message` and no output.
+  void expect_bad_input(const std::string& message) {
+    const auto r = run_persuade({"analyze", "TRIALS.csv", "-o", "../out"}, "", study());
+    EXPECT_EQ(r.exit_status, 2) << r.err;
+    EXPECT_EQ(r.err, "persuade: " + message + "\n");
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(fs::exists(dir_.path() / "out"));
+    for (const auto& e : fs::directory_iterator(dir_.path())) {
+      EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+    }
+  }
+
+  TempDir dir_;
+  std::string original_csv_;
+};
+
+}  // namespace
+
+TEST_F(AnalyzeCli, WritesTheReportAndPrintsOneJsonObject) {
+  const auto r = run_persuade({"analyze", "TRIALS.csv", "-o", "../out", "--json"}, "", study());
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json["trials"], 36);
+  EXPECT_EQ(json["subjects"], 4);
+  EXPECT_EQ(json["tables"]["table2"].size(), 9u);
+  EXPECT_TRUE(fs::is_regular_file(dir_.path() / "out" / "index.html"));
+  // A second run replaces the previous report.
+  const auto again = run_persuade({"analyze", "TRIALS.csv", "-o", "../out"}, "", study());
+  EXPECT_EQ(again.exit_status, 0) << again.err;
+  EXPECT_NE(again.out.find("Analysed 36 trials of 4 subjects"), std::string::npos) << again.out;
+}
+
+TEST_F(AnalyzeCli, MissingTrialsFileIsBadInput) {
+  const auto r = run_persuade({"analyze", "nope.csv", "-o", "../out"}, "", study());
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(r.err.rfind("persuade: nope.csv: ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(dir_.path() / "out"));
+}
+
+TEST_F(AnalyzeCli, UnknownMethodNamesLineAndColumn) {
+  edit_line(3, ",original,", ",blurred,");  // s01's trial 2 is an original (Latin square)
+  expect_bad_input(
+      "TRIALS.csv:3:4: unknown method 'blurred' (expected original, gaussian or persuasion)");
+}
+
+TEST_F(AnalyzeCli, MissingGazeFileNamesLineAndColumn) {
+  edit_line(2, "gaze/s01_trial1.tsv", "gaze/missing.tsv");
+  expect_bad_input("TRIALS.csv:2:8: column 'gaze': file 'gaze/missing.tsv' not found");
+}
+
+TEST_F(AnalyzeCli, NonNumericOnsetNamesLineAndColumn) {
+  edit_line(2, ",500,", ",soon,");
+  expect_bad_input("TRIALS.csv:2:13: column 'onset_ms': expected a number, got 'soon'");
+}
+
+TEST_F(AnalyzeCli, OffsetBeforeOnsetIsBadInput) {
+  edit_line(2, ",500,5500", ",500,400");
+  expect_bad_input("TRIALS.csv:2:14: column 'offset_ms': must be later than onset_ms");
+}
+
+TEST_F(AnalyzeCli, MalformedGazeFileNamesTheGazeFile) {
+  std::string gaze = read_text(study() / "gaze" / "s02_trial4.tsv");
+  const auto second_line = gaze.find('\n') + 1;
+  const auto tab = gaze.find('\t', second_line);
+  gaze.replace(tab + 1, gaze.find('\t', tab + 1) - tab - 1, "x?");
+  write_text(study() / "gaze" / "s02_trial4.tsv", gaze);
+  const auto r = run_persuade({"analyze", "TRIALS.csv", "-o", "../out"}, "", study());
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_NE(r.err.find("s02_trial4.tsv:2:2:"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir_.path() / "out"));
+}
+
+TEST_F(AnalyzeCli, OneImageSetOnlyIsBadInputAtTheImageSetColumn) {
+  std::string out;
+  for (const auto line : persuade::text::split(original_csv_, '\n')) {
+    if (line.find("relief") != std::string::npos || line.find("creatures") != std::string::npos) continue;
+    if (!line.empty()) out += std::string(line) + "\n";
+  }
+  write_text(study() / "TRIALS.csv", out);
+  expect_bad_input(
+      "TRIALS.csv:1:3: methods, all sets: factor 'image_set' has only one level ('golfball'); "
+      "the ANOVA needs at least two");
+}
+
+TEST_F(AnalyzeCli, RefusesToOverwriteAFolderThatIsNotAReport) {
+  write_text(dir_.path() / "out" / "thesis.tex", "precious");
+  const auto r = run_persuade({"analyze", "TRIALS.csv", "-o", "../out"}, "", study());
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(r.err, "persuade: ../out: folder exists and is not a persuade report; choose another -o\n");
+  EXPECT_EQ(read_text(dir_.path() / "out" / "thesis.tex"), "precious");
+}
+
+TEST(DemoCli, SmallDemoRunsEndToEndAndPrintsJson) {
+  TempDir dir;
+  const auto r = run_persuade({"demo", "-o", (dir / "d").string(), "--subjects", "4", "--json"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json["subjects"], 4);
+  EXPECT_TRUE(fs::is_regular_file(dir / "d" / "report" / "index.html"));
+  EXPECT_TRUE(fs::is_regular_file(dir / "d" / "study" / "TRIALS.csv"));
+}
+
+TEST(DemoCli, HelpListsAnalyzeAndDemo) {
+  const auto r = run_persuade({"--help"});
+  EXPECT_NE(r.out.find("analyze"), std::string::npos);
+  EXPECT_NE(r.out.find("demo"), std::string::npos);
+}
