@@ -71,8 +71,7 @@ void run_analyze(const AnalyzeArgs& a) {
 void register_analyze_commands(CLI::App& root) {
   auto args = std::make_shared<AnalyzeArgs>();
   auto* cmd = root.add_subcommand(
-      "analyze",
-      "The paper's Tables 1-3, Fig. 6 and Fig. 7 from a TRIALS.csv (docs/analysis.md)");
+      "analyze", "The paper's Tables 1-3, Fig. 6 and Fig. 7 from a TRIALS.csv (docs/analysis.md)");
   cmd->add_option("TRIALS", args->trials_csv, "TRIALS.csv: one row per (subject, trial)")
       ->required();
   cmd->add_option("-o,--output", args->output, "Report folder (written atomically)")->required();

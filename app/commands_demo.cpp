@@ -24,9 +24,9 @@ void print_headline(const analysis::DemoResult& r) {
   const analysis::PaperTables& t = r.summary.tables;
   std::cout << "Synthetic study: " << r.study.subjects << " subjects, " << r.study.trials
             << " trials, " << r.study.gaze_samples << " gaze samples.\n";
-  if (const auto* row = analysis::find_anova(t, analysis::Measure::roi_percent,
-                                             analysis::Design::between, "methods, all sets",
-                                             "method")) {
+  if (const auto* row =
+          analysis::find_anova(t, analysis::Measure::roi_percent, analysis::Design::between,
+                               "methods, all sets", "method")) {
     std::cout << "Table 1, methods on all sets: F(" << row->stats.df << ", " << row->stats.df_error
               << ") = " << row->stats.F << ", p = " << row->stats.p << '\n';
   }

@@ -17,7 +17,8 @@ void check_demo_dir(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) {
     fs::create_directories(dir, ec);
-    if (ec) throw RunError(SourceLocation{dir.string(), {}, {}}, "cannot create folder: " + ec.message());
+    if (ec)
+      throw RunError(SourceLocation{dir.string(), {}, {}}, "cannot create folder: " + ec.message());
     return;
   }
   if (!fs::is_directory(dir, ec)) {

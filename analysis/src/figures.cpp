@@ -34,8 +34,8 @@ double nice_ceiling(double v) {
   return 10 * magnitude;
 }
 
-const cv::Scalar kSeriesColours[] = {{170, 170, 170}, {200, 140, 60}, {40, 90, 220},
-                                     {80, 170, 80},   {160, 80, 160}};
+const cv::Scalar kSeriesColours[] = {
+    {170, 170, 170}, {200, 140, 60}, {40, 90, 220}, {80, 170, 80}, {160, 80, 160}};
 
 void put_text(cv::Mat& image, const std::string& text, cv::Point origin, double scale,
               cv::Scalar colour = {30, 30, 30}, int thickness = 1) {
@@ -102,8 +102,10 @@ std::string render_bar_chart_png(const BarChart& chart) {
       for (std::size_t s = 0; s < series; ++s) {
         const double v = chart.groups[g].values[s];
         if (!std::isfinite(v)) continue;
-        const int bx0 = static_cast<int>(x0 + s * bar_w), bx1 = static_cast<int>(x0 + (s + 1) * bar_w) - 3;
-        cv::rectangle(image, {bx0, y_of(v)}, {bx1, top + plot_h}, kSeriesColours[s % 5], cv::FILLED);
+        const int bx0 = static_cast<int>(x0 + s * bar_w),
+                  bx1 = static_cast<int>(x0 + (s + 1) * bar_w) - 3;
+        cv::rectangle(image, {bx0, y_of(v)}, {bx1, top + plot_h}, kSeriesColours[s % 5],
+                      cv::FILLED);
         cv::rectangle(image, {bx0, y_of(v)}, {bx1, top + plot_h}, {60, 60, 60}, 1);
         const double e = chart.groups[g].errors[s];
         if (std::isfinite(e) && e > 0) {
@@ -158,7 +160,8 @@ std::string render_fixation_heatmap_png(const std::filesystem::path& stimulus_pn
                         std::min(1.0f, normalised.at<float>(y, x) * 1.5f);
         const cv::Vec3b s = stimulus.at<cv::Vec3b>(y, x), c = colours.at<cv::Vec3b>(y, x);
         cv::Vec3b& out = result.at<cv::Vec3b>(y, x);
-        for (int ch = 0; ch < 3; ++ch) out[ch] = cv::saturate_cast<uchar>(s[ch] * (1 - a) + c[ch] * a);
+        for (int ch = 0; ch < 3; ++ch)
+          out[ch] = cv::saturate_cast<uchar>(s[ch] * (1 - a) + c[ch] * a);
       }
     }
   }

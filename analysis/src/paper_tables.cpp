@@ -32,7 +32,8 @@ std::string join(const std::vector<std::string>& parts, const char* sep) {
 
 class TableBuilder {
  public:
-  TableBuilder(const std::vector<TrialOutcome>& outcomes, SsType ss_type, const ColumnLocator& locate)
+  TableBuilder(const std::vector<TrialOutcome>& outcomes, SsType ss_type,
+               const ColumnLocator& locate)
       : ss_type_(ss_type), locate_(locate) {
     for (const TrialOutcome& o : outcomes) {
       if (o.excluded) continue;
@@ -132,7 +133,8 @@ class TableBuilder {
     for (std::size_t f = 0; f < factor_names.size(); ++f) factors[f].name = factor_names[f];
     for (const TrialOutcome* o : rows) {
       y.push_back(value_of(*o, m));
-      for (std::size_t f = 0; f < factors.size(); ++f) factors[f].values.push_back(level_of(*o, factors[f].name));
+      for (std::size_t f = 0; f < factors.size(); ++f)
+        factors[f].values.push_back(level_of(*o, factors[f].name));
     }
     AnovaResult result;
     try {
@@ -141,7 +143,8 @@ class TableBuilder {
       throw InputError(locate_(factor_names.front()), analysis + ": " + e.message());
     }
     for (const AnovaEffect& effect : result.effects) {
-      tables_.anovas.push_back({m, Design::between, analysis, effect.source, effect, result.observations, 0});
+      tables_.anovas.push_back(
+          {m, Design::between, analysis, effect.source, effect, result.observations, 0});
     }
   }
 
@@ -181,7 +184,8 @@ class TableBuilder {
       if (!complete.count(o->subject)) continue;
       y.push_back(value_of(*o, m));
       design.subject.values.push_back(o->subject);
-      for (std::size_t f = 0; f < within.size(); ++f) design.within[f].values.push_back(level_of(*o, within[f]));
+      for (std::size_t f = 0; f < within.size(); ++f)
+        design.within[f].values.push_back(level_of(*o, within[f]));
     }
     AnovaResult result;
     try {
@@ -192,13 +196,14 @@ class TableBuilder {
       return;
     }
     for (const AnovaEffect& effect : result.effects) {
-      tables_.anovas.push_back(
-          {m, Design::repeated, analysis, effect.source, effect, result.observations, result.subjects});
+      tables_.anovas.push_back({m, Design::repeated, analysis, effect.source, effect,
+                                result.observations, result.subjects});
     }
   }
 
   // Per-subject mean of a measure in one (set, method) cell.
-  std::map<std::string, double> per_subject(const std::string& set, Method method, Measure m) const {
+  std::map<std::string, double> per_subject(const std::string& set, Method method,
+                                            Measure m) const {
     std::map<std::string, std::pair<double, int>> sums;
     for (const TrialOutcome* o : kept_) {
       if (o->image_set != set || o->method != method) continue;
@@ -274,8 +279,12 @@ class TableBuilder {
 
 }  // namespace
 
-std::string_view to_string(Measure m) { return m == Measure::roi_percent ? "roi_percent" : "dwell_s"; }
-std::string_view to_string(Design d) { return d == Design::between ? "between" : "repeated"; }
+std::string_view to_string(Measure m) {
+  return m == Measure::roi_percent ? "roi_percent" : "dwell_s";
+}
+std::string_view to_string(Design d) {
+  return d == Design::between ? "between" : "repeated";
+}
 
 PaperTables compute_paper_tables(const std::vector<TrialOutcome>& outcomes, SsType ss_type,
                                  const ColumnLocator& locate) {

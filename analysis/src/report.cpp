@@ -38,7 +38,8 @@ class StagingDir {
     temp_ = parent / (final_.filename().string() + ".tmp-" + std::to_string(::getpid()));
     fs::remove_all(temp_, ec);
     if (!fs::create_directory(temp_, ec)) {
-      throw RunError(SourceLocation{temp_.string(), {}, {}}, "cannot create folder: " + ec.message());
+      throw RunError(SourceLocation{temp_.string(), {}, {}},
+                     "cannot create folder: " + ec.message());
     }
   }
   StagingDir(const StagingDir&) = delete;
@@ -57,7 +58,8 @@ class StagingDir {
       old += ".old-" + std::to_string(::getpid());
       fs::remove_all(old, ec);
       fs::rename(final_, old, ec);
-      if (ec) throw RunError(SourceLocation{final_.string(), {}, {}}, "cannot replace: " + ec.message());
+      if (ec)
+        throw RunError(SourceLocation{final_.string(), {}, {}}, "cannot replace: " + ec.message());
     }
     fs::rename(temp_, final_, ec);
     if (ec) {
@@ -93,7 +95,8 @@ class StagingDir {
   bool committed_ = false;
 };
 
-SourceLocation cell_location(const TrialsTable& table, const TrialSpec& t, std::string_view column) {
+SourceLocation cell_location(const TrialsTable& table, const TrialSpec& t,
+                             std::string_view column) {
   SourceLocation loc = table.column_location(column);
   loc.line = t.line;
   return loc;
@@ -176,11 +179,20 @@ std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -236,27 +248,48 @@ nlohmann::json tables_json(const PaperTables& tables) {
   j["anovas"] = nlohmann::json::array();
   for (const AnovaRow& r : tables.anovas) {
     const AnovaEffect& e = r.stats;
-    const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-    j["anovas"].push_back({{"measure", to_string(r.measure)}, {"design", to_string(r.design)},
-                           {"analysis", r.analysis}, {"effect", r.effect}, {"df", num(e.df)},
-                           {"df_error", num(e.df_error)}, {"F", num(e.F)}, {"p", num(e.p)},
-                           {"partial_eta_sq", num(e.partial_eta_sq)}, {"gg_epsilon", num(e.gg_epsilon)},
-                           {"p_gg", num(e.p_gg)}, {"hf_epsilon", num(e.hf_epsilon)}, {"p_hf", num(e.p_hf)},
-                           {"observations", r.observations}, {"subjects", r.subjects}});
+    const auto num = [](double v) {
+      return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    };
+    j["anovas"].push_back({{"measure", to_string(r.measure)},
+                           {"design", to_string(r.design)},
+                           {"analysis", r.analysis},
+                           {"effect", r.effect},
+                           {"df", num(e.df)},
+                           {"df_error", num(e.df_error)},
+                           {"F", num(e.F)},
+                           {"p", num(e.p)},
+                           {"partial_eta_sq", num(e.partial_eta_sq)},
+                           {"gg_epsilon", num(e.gg_epsilon)},
+                           {"p_gg", num(e.p_gg)},
+                           {"hf_epsilon", num(e.hf_epsilon)},
+                           {"p_hf", num(e.p_hf)},
+                           {"observations", r.observations},
+                           {"subjects", r.subjects}});
   }
   const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   j["table2"] = nlohmann::json::array();
   for (const TTestRow& r : tables.table2) {
-    j["table2"].push_back({{"image_set", r.image_set}, {"first", to_string(r.first)},
-                           {"second", to_string(r.second)}, {"pairs", r.pairs}, {"t", num(r.t)},
-                           {"df", num(r.df)}, {"p", num(r.p)}, {"mean_diff", num(r.mean_diff)},
-                           {"ci95", {num(r.ci_low), num(r.ci_high)}}, {"cohen_d", num(r.cohen_dz)}});
+    j["table2"].push_back({{"image_set", r.image_set},
+                           {"first", to_string(r.first)},
+                           {"second", to_string(r.second)},
+                           {"pairs", r.pairs},
+                           {"t", num(r.t)},
+                           {"df", num(r.df)},
+                           {"p", num(r.p)},
+                           {"mean_diff", num(r.mean_diff)},
+                           {"ci95", {num(r.ci_low), num(r.ci_high)}},
+                           {"cohen_d", num(r.cohen_dz)}});
   }
   const auto cells = [&](const std::vector<CellSummary>& v) {
     nlohmann::json a = nlohmann::json::array();
     for (const CellSummary& c : v) {
-      a.push_back({{"image_set", c.image_set}, {"method", to_string(c.method)}, {"n", c.n},
-                   {"mean", num(c.mean)}, {"sd", num(c.sd)}, {"sem", num(c.sem)}});
+      a.push_back({{"image_set", c.image_set},
+                   {"method", to_string(c.method)},
+                   {"n", c.n},
+                   {"mean", num(c.mean)},
+                   {"sd", num(c.sd)},
+                   {"sem", num(c.sem)}});
     }
     return a;
   };
@@ -293,7 +326,8 @@ std::string build_html(const AnalysisSummary& s, const AnalyzeOptions& options,
     << ".grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;width:340px}"
     << ".grid img{width:340px}code{font-size:0.9em}</style></head><body>\n";
   h << "<h1>persuade analysis report</h1>\n";
-  if (!options.study_note.empty()) h << "<p class=\"note\">" << html_escape(options.study_note) << "</p>\n";
+  if (!options.study_note.empty())
+    h << "<p class=\"note\">" << html_escape(options.study_note) << "</p>\n";
   h << "<p>Input <code>" << html_escape(trials_csv.string()) << "</code>: " << s.trials.size()
     << " trials of " << s.subjects << " subjects, " << s.excluded_trials
     << " excluded (rule in docs/analysis.md). Image sets: ";
@@ -356,22 +390,27 @@ std::string build_html(const AnalysisSummary& s, const AnalyzeOptions& options,
     << (f.merge_reference == MergeReference::running_centroid ? "running centroid" : "first sample")
     << ")</td></tr>"
     << "<tr><td>minimum fixation</td><td>" << f.min_duration_ms << " ms</td></tr>"
-    << "<tr><td>gap ends fixation</td><td>&gt; " << f.max_gap_factor << " × sample interval</td></tr>"
-    << "<tr><td>smoothing window (ivt-smoothed)</td><td>" << f.smoothing_window_ms << " ms</td></tr>"
+    << "<tr><td>gap ends fixation</td><td>&gt; " << f.max_gap_factor
+    << " × sample interval</td></tr>"
+    << "<tr><td>smoothing window (ivt-smoothed)</td><td>" << f.smoothing_window_ms
+    << " ms</td></tr>"
     << "<tr><td>dispersion (idt)</td><td>" << f.dispersion_deg << "°</td></tr>"
-    << "<tr><td>track-loss limit</td><td>" << options.metrics.max_track_loss_percent << " %</td></tr>"
+    << "<tr><td>track-loss limit</td><td>" << options.metrics.max_track_loss_percent
+    << " %</td></tr>"
     << "<tr><td>ANOVA sums of squares</td><td>Type " << static_cast<int>(options.ss_type)
     << " (between-subjects)</td></tr>"
     << "<tr><td>heat-map SD</td><td>" << options.heatmap_sigma_deg << "°</td></tr></table>\n";
   h << "<h2>Provenance</h2>\n<p>persuade " << html_escape(std::string(version()));
-  if (!options.command_line.empty()) h << " — <code>" << html_escape(options.command_line) << "</code>";
+  if (!options.command_line.empty())
+    h << " — <code>" << html_escape(options.command_line) << "</code>";
   h << "</p>\n<details><summary>SHA-256 of the " << hashes.size()
     << " input files</summary><table><tr><th>file</th><th>SHA-256</th></tr>";
   for (const auto& [name, hash] : hashes) {
     h << "<tr><td>" << html_escape(name) << "</td><td><code>" << hash << "</code></td></tr>";
   }
   h << "</table></details>\n<p>Files: ";
-  for (const auto& file : s.files) h << "<a href=\"" << html_escape(file) << "\">" << html_escape(file) << "</a> ";
+  for (const auto& file : s.files)
+    h << "<a href=\"" << html_escape(file) << "\">" << html_escape(file) << "</a> ";
   h << "index.html</p>\n</body></html>\n";
   return h.str();
 }
@@ -385,8 +424,9 @@ BarChart fig6_chart(const PaperTables& tables) {
     BarGroup group;
     group.label = set;
     for (Method m : kAllMethods) {
-      const auto it = std::find_if(tables.roi_percent.begin(), tables.roi_percent.end(),
-                                   [&](const CellSummary& c) { return c.image_set == set && c.method == m; });
+      const auto it =
+          std::find_if(tables.roi_percent.begin(), tables.roi_percent.end(),
+                       [&](const CellSummary& c) { return c.image_set == set && c.method == m; });
       group.values.push_back(it == tables.roi_percent.end() ? kNaN : it->mean);
       group.errors.push_back(it == tables.roi_percent.end() ? kNaN : it->sem);
     }
@@ -425,7 +465,8 @@ AnalysisSummary analyze_trials(const fs::path& trials_csv, const fs::path& repor
     }
     h.masks.insert(t.roi_mask);
     if (!work.metrics.excluded) {
-      for (const ClippedFixation& c : work.clipped) h.points.push_back({c.image.u, c.image.v, c.duration_ms});
+      for (const ClippedFixation& c : work.clipped)
+        h.points.push_back({c.image.u, c.image.v, c.duration_ms});
     }
     summary.trials.push_back({t, work.metrics});
     progress.advance(static_cast<std::int64_t>(summary.trials.size()));
@@ -438,8 +479,9 @@ AnalysisSummary analyze_trials(const fs::path& trials_csv, const fs::path& repor
     outcomes.push_back({t.spec.subject, t.spec.image_set, t.spec.method, t.spec.region,
                         t.metrics.roi_percent, t.metrics.dwell_ms, t.metrics.excluded});
   }
-  summary.tables = compute_paper_tables(outcomes, options.ss_type,
-                                        [&](std::string_view column) { return table.column_location(column); });
+  summary.tables = compute_paper_tables(outcomes, options.ss_type, [&](std::string_view column) {
+    return table.column_location(column);
+  });
 
   Outputs out{staging.path(), {}};
   const fs::path folder = trials_csv.has_parent_path() ? trials_csv.parent_path() : fs::path(".");
@@ -455,7 +497,8 @@ AnalysisSummary analyze_trials(const fs::path& trials_csv, const fs::path& repor
   out.write("fig6_roi_fixation.png", render_bar_chart_png(fig6_chart(summary.tables)));
   std::vector<std::pair<std::string, std::string>> heatmaps;
   std::set<std::string> used_names;
-  const double sigma_screen_px = options.heatmap_sigma_deg * options.display.pixels_per_degree_at_centre();
+  const double sigma_screen_px =
+      options.heatmap_sigma_deg * options.display.pixels_per_degree_at_centre();
   std::int64_t done = 1;
   for (const fs::path& stimulus : heat_order) {
     const StimulusHeat& h = heat.at(stimulus);
@@ -463,9 +506,11 @@ AnalysisSummary analyze_trials(const fs::path& trials_csv, const fs::path& repor
     ho.sigma_px = sigma_screen_px * h.screen_to_image;
     ho.title = h.image_set + " / " + std::string(to_string(h.method));
     const std::string name = "heatmaps/" + stem_for(stimulus, used_names) + ".png";
-    out.write(name, render_fixation_heatmap_png(stimulus, h.points,
-                                                std::vector<fs::path>(h.masks.begin(), h.masks.end()), ho));
-    heatmaps.push_back({name, stimulus.filename().string() + " (" + std::to_string(h.trials) + " trials)"});
+    out.write(name,
+              render_fixation_heatmap_png(
+                  stimulus, h.points, std::vector<fs::path>(h.masks.begin(), h.masks.end()), ho));
+    heatmaps.push_back(
+        {name, stimulus.filename().string() + " (" + std::to_string(h.trials) + " trials)"});
     progress.advance(++done);
   }
 

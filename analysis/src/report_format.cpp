@@ -44,9 +44,12 @@ std::string csv_text(const std::string& s) {
 
 std::string method_label(Method m) {
   switch (m) {
-    case Method::original: return "No change";
-    case Method::gaussian: return "Gaussian";
-    case Method::persuasion: return "Persuasion";
+    case Method::original:
+      return "No change";
+    case Method::gaussian:
+      return "Gaussian";
+    case Method::persuasion:
+      return "Persuasion";
   }
   return "";
 }
@@ -109,8 +112,8 @@ std::string detail::anova_markdown(const PaperTables& tables, Measure measure) {
       const AnovaRow* r = find_anova(tables, measure, Design::repeated, analysis, effect);
       out << "| " << analysis << " | " << effect << " | " << f_text(b) << " | "
           << (b ? p_text(b->stats.p) : "n/a") << " | "
-          << (b ? fixed(b->stats.partial_eta_sq, 3) : "n/a") << " | "
-          << (r ? f_text(r) : "—") << " | " << (r ? p_text(r->stats.p_gg) : "—") << " | "
+          << (b ? fixed(b->stats.partial_eta_sq, 3) : "n/a") << " | " << (r ? f_text(r) : "—")
+          << " | " << (r ? p_text(r->stats.p_gg) : "—") << " | "
           << (r ? fixed(r->stats.gg_epsilon, 3) : "—") << " |\n";
     }
   }
@@ -124,18 +127,19 @@ std::string format_trial_metrics_csv(const std::vector<TrialReport>& trials,
          "dwell_s,fixation_count,roi_fixation_count,fixation_ms,roi_fixation_ms,roi_run_count,"
          "first_roi_latency_ms,sample_count,lost_sample_count,track_loss_percent,"
          "flagged_track_loss,excluded,exclusion_reason\n";
-  const auto rel = [&](const fs::path& p) { return csv_text(p.lexically_relative(trials_folder).generic_string()); };
+  const auto rel = [&](const fs::path& p) {
+    return csv_text(p.lexically_relative(trials_folder).generic_string());
+  };
   for (const TrialReport& t : trials) {
     const TrialMetrics& m = t.metrics;
     out << csv_text(t.spec.subject) << ',' << t.spec.trial << ',' << csv_text(t.spec.image_set)
         << ',' << to_string(t.spec.method) << ',' << csv_text(t.spec.region) << ','
         << rel(t.spec.stimulus) << ',' << rel(t.spec.roi_mask) << ',' << rel(t.spec.gaze) << ','
         << csv_number(m.roi_percent) << ',' << csv_number(m.dwell_ms) << ','
-        << csv_number(m.dwell_ms / 1000.0) << ',' << m.fixation_count << ','
-        << m.roi_fixation_count << ',' << csv_number(m.fixation_ms) << ','
-        << csv_number(m.roi_fixation_ms) << ',' << m.roi_run_count << ','
-        << csv_number(m.first_roi_latency_ms) << ',' << m.sample_count << ','
-        << m.lost_sample_count << ',' << csv_number(m.track_loss_percent) << ','
+        << csv_number(m.dwell_ms / 1000.0) << ',' << m.fixation_count << ',' << m.roi_fixation_count
+        << ',' << csv_number(m.fixation_ms) << ',' << csv_number(m.roi_fixation_ms) << ','
+        << m.roi_run_count << ',' << csv_number(m.first_roi_latency_ms) << ',' << m.sample_count
+        << ',' << m.lost_sample_count << ',' << csv_number(m.track_loss_percent) << ','
         << (m.flagged_track_loss ? 1 : 0) << ',' << (m.excluded ? 1 : 0) << ','
         << csv_text(m.exclusion_reason) << '\n';
   }
@@ -193,10 +197,11 @@ std::string detail::table2_markdown(const PaperTables& tables) {
   out << "| Model | Condition | pairs | t | df | p | mean diff (pp) | 95% CI | d_z |\n"
       << "|---|---|---|---|---|---|---|---|---|\n";
   for (const TTestRow& r : tables.table2) {
-    out << "| " << r.image_set << " | " << method_label(r.first) << " vs. " << method_label(r.second)
-        << " | " << r.pairs << " | " << fixed(r.t, 2) << " | " << fixed(r.df, 0) << " | "
-        << p_text(r.p) << " | " << fixed(r.mean_diff, 2) << " | [" << fixed(r.ci_low, 2) << ", "
-        << fixed(r.ci_high, 2) << "] | " << fixed(r.cohen_dz, 2) << " |\n";
+    out << "| " << r.image_set << " | " << method_label(r.first) << " vs. "
+        << method_label(r.second) << " | " << r.pairs << " | " << fixed(r.t, 2) << " | "
+        << fixed(r.df, 0) << " | " << p_text(r.p) << " | " << fixed(r.mean_diff, 2) << " | ["
+        << fixed(r.ci_low, 2) << ", " << fixed(r.ci_high, 2) << "] | " << fixed(r.cohen_dz, 2)
+        << " |\n";
   }
   return out.str();
 }

@@ -69,7 +69,8 @@ SyntheticScene draw_golfball(int w, int h) {
   for (int i = 0; i < 2; ++i) {
     scene.region_masks[i] = cv::Mat::zeros(h, w, CV_8UC1);
     const double px = cx + (i == 0 ? -0.5 : 0.5) * radius;
-    cv::circle(scene.region_masks[i], cv::Point(static_cast<int>(px), static_cast<int>(cy - 0.1 * radius)),
+    cv::circle(scene.region_masks[i],
+               cv::Point(static_cast<int>(px), static_cast<int>(cy - 0.1 * radius)),
                static_cast<int>(radius * 0.27), cv::Scalar(255), cv::FILLED);
   }
   return scene;
@@ -110,14 +111,16 @@ SyntheticScene draw_relief(int w, int h) {
           shade_colour(0.25 + 0.65 * lambert(nx, ny, nz, light) + grain, {150, 185, 205});
     }
   }
-  // Regions: the second and the third figure (as the paper's saints).
+  // Regions: the heads and shoulders of the outer two figures (symmetric
+  // about the centre, so the centre bias favours neither).
   for (int i = 0; i < 2; ++i) {
     scene.region_masks[i] = cv::Mat::zeros(h, w, CV_8UC1);
-    const double fx = centres[i + 1];
-    cv::rectangle(scene.region_masks[i],
-                  cv::Point(static_cast<int>(fx - fig_w * 0.6), static_cast<int>(top - head_r * 1.8)),
-                  cv::Point(static_cast<int>(fx + fig_w * 0.6), static_cast<int>(bottom)),
-                  cv::Scalar(255), cv::FILLED);
+    const double fx = centres[i * 2];
+    cv::rectangle(
+        scene.region_masks[i],
+        cv::Point(static_cast<int>(fx - fig_w * 0.6), static_cast<int>(top - head_r * 1.8)),
+        cv::Point(static_cast<int>(fx + fig_w * 0.6), static_cast<int>(top + (bottom - top) * 0.3)),
+        cv::Scalar(255), cv::FILLED);
   }
   return scene;
 }
@@ -138,14 +141,16 @@ SyntheticScene draw_creatures(int w, int h) {
   for (const Body& b : bodies) {
     for (int leg = 0; leg < 4; ++leg) {
       const double lx = b.x + (leg - 1.5) * b.ax * 0.5;
-      cv::line(height_map, cv::Point(static_cast<int>(lx), static_cast<int>(b.y)),
-               cv::Point(static_cast<int>(lx + (leg - 1.5) * 6), static_cast<int>(b.y + b.ay * 1.9)),
-               cv::Scalar(0.5), static_cast<int>(b.ax * 0.14));
+      cv::line(
+          height_map, cv::Point(static_cast<int>(lx), static_cast<int>(b.y)),
+          cv::Point(static_cast<int>(lx + (leg - 1.5) * 6), static_cast<int>(b.y + b.ay * 1.9)),
+          cv::Scalar(0.5), static_cast<int>(b.ax * 0.14));
     }
     cv::ellipse(height_map, cv::Point(static_cast<int>(b.x), static_cast<int>(b.y)),
-                cv::Size(static_cast<int>(b.ax), static_cast<int>(b.ay)), 0, 0, 360, cv::Scalar(1.0),
-                cv::FILLED);
-    cv::circle(height_map, cv::Point(static_cast<int>(b.x + b.ax * 1.05), static_cast<int>(b.y - b.ay * 0.7)),
+                cv::Size(static_cast<int>(b.ax), static_cast<int>(b.ay)), 0, 0, 360,
+                cv::Scalar(1.0), cv::FILLED);
+    cv::circle(height_map,
+               cv::Point(static_cast<int>(b.x + b.ax * 1.05), static_cast<int>(b.y - b.ay * 0.7)),
                static_cast<int>(b.ay * 0.6), cv::Scalar(1.0), cv::FILLED);
   }
   // Smooth the silhouettes into rounded height fields and shade by gradient.
@@ -162,12 +167,13 @@ SyntheticScene draw_creatures(int w, int h) {
           shade_colour(0.15 + 0.8 * lambert(-gx + band, -gy, 1.0, light), {120, 170, 200});
     }
   }
-  // Regions: the first two creatures (bodies and heads, slightly dilated).
+  // Regions: the outer two creatures (symmetric about the centre).
   for (int i = 0; i < 2; ++i) {
-    const Body& b = bodies[i];
+    const Body& b = bodies[i * 2];
     scene.region_masks[i] = cv::Mat::zeros(h, w, CV_8UC1);
-    cv::ellipse(scene.region_masks[i], cv::Point(static_cast<int>(b.x + b.ax * 0.2), static_cast<int>(b.y)),
-                cv::Size(static_cast<int>(b.ax * 1.45), static_cast<int>(b.ay * 1.9)), 0, 0, 360,
+    cv::ellipse(scene.region_masks[i],
+                cv::Point(static_cast<int>(b.x + b.ax * 0.25), static_cast<int>(b.y - b.ay * 0.2)),
+                cv::Size(static_cast<int>(b.ax * 1.35), static_cast<int>(b.ay * 1.6)), 0, 0, 360,
                 cv::Scalar(255), cv::FILLED);
   }
   return scene;
@@ -177,9 +183,12 @@ SyntheticScene draw_creatures(int w, int h) {
 
 SyntheticScene draw_scene(int set_index, int width_px, int height_px) {
   switch (set_index) {
-    case 0: return draw_golfball(width_px, height_px);
-    case 1: return draw_relief(width_px, height_px);
-    default: return draw_creatures(width_px, height_px);
+    case 0:
+      return draw_golfball(width_px, height_px);
+    case 1:
+      return draw_relief(width_px, height_px);
+    default:
+      return draw_creatures(width_px, height_px);
   }
 }
 
@@ -213,9 +222,9 @@ cv::Mat apply_synthetic_filter(const cv::Mat& image, const cv::Mat& mask, Method
       const cv::Vec3f s = source.at<cv::Vec3f>(y, x), b = blurred.at<cv::Vec3f>(y, x);
       const float w = 1.0f + weight.at<float>(y, x);
       const cv::Vec3f v = b + (s - b) * w;
-      result.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(v[0]),
-                                             cv::saturate_cast<uchar>(v[1]),
-                                             cv::saturate_cast<uchar>(v[2]));
+      result.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(v[0]), cv::saturate_cast<uchar>(v[1]),
+                    cv::saturate_cast<uchar>(v[2]));
     }
   }
   return result;

@@ -10,7 +10,7 @@
 namespace persuade::analysis::detail {
 
 struct SyntheticScene {
-  cv::Mat original;                  ///< CV_8UC3, BGR
+  cv::Mat original;                     ///< CV_8UC3, BGR
   std::array<cv::Mat, 2> region_masks;  ///< CV_8UC1, 255 inside the region, 0 outside
 };
 

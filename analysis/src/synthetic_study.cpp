@@ -54,8 +54,8 @@ RegionPixels collect_pixels(const cv::Mat& mask) {
 struct ObserverParams {
   double roi_probability = 0;
   double other_region_probability = 0;
-  double noise_px = 2.0;           ///< fixational noise SD per axis (screen px)
-  double fixation_median_ms = 230; ///< log-normal median
+  double noise_px = 2.0;            ///< fixational noise SD per axis (screen px)
+  double fixation_median_ms = 230;  ///< log-normal median
   double fixation_log_sd = 0.45;
   double refixation_probability = 0.3;  ///< next target near the current one
   double blink_probability = 0.05;      ///< per fixation
@@ -199,16 +199,17 @@ void validate(const SyntheticStudyOptions& o) {
   };
   if (o.subjects < 2) fail("--subjects must be at least 2, got " + std::to_string(o.subjects));
   if (o.subjects > 1000) fail("--subjects must be at most 1000, got " + std::to_string(o.subjects));
-  if (!(o.sampling_rate_hz >= 10 && o.sampling_rate_hz <= 2000)) fail("sampling rate must be in [10, 2000] Hz");
+  if (!(o.sampling_rate_hz >= 10 && o.sampling_rate_hz <= 2000))
+    fail("sampling rate must be in [10, 2000] Hz");
   if (!(o.stimulus_duration_ms > 0)) fail("stimulus duration must be positive");
   if (o.stimulus_width_px * o.stimulus_scale > o.display.width_px ||
       o.stimulus_height_px * o.stimulus_scale > o.display.height_px) {
     fail("the scaled stimulus does not fit on the display");
   }
-  for (const double p : {o.effect.roi_target_probability_original,
-                         o.effect.roi_target_probability_gaussian,
-                         o.effect.roi_target_probability_persuasion}) {
-    if (!(p >= 0 && p <= 0.45)) fail("planted ROI probabilities must be in [0, 0.45]");
+  for (const double p :
+       {o.effect.roi_target_probability_original, o.effect.roi_target_probability_gaussian,
+        o.effect.roi_target_probability_persuasion}) {
+    if (!(p >= 0 && p <= 0.5)) fail("planted ROI probabilities must be in [0, 0.5]");
   }
 }
 
@@ -217,7 +218,8 @@ void write_png(const fs::path& path, const cv::Mat& image) {
   if (!cv::imencode(".png", image, bytes)) {
     throw RunError(SourceLocation{path.string(), {}, {}}, "cannot encode PNG");
   }
-  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  write_file_atomically(
+      path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 std::string subject_id(int index) {
@@ -242,9 +244,12 @@ PlantedEffect PlantedEffect::none() {
 
 double PlantedEffect::probability(Method m) const {
   switch (m) {
-    case Method::original: return roi_target_probability_original;
-    case Method::gaussian: return roi_target_probability_gaussian;
-    case Method::persuasion: return roi_target_probability_persuasion;
+    case Method::original:
+      return roi_target_probability_original;
+    case Method::gaussian:
+      return roi_target_probability_gaussian;
+    case Method::persuasion:
+      return roi_target_probability_persuasion;
   }
   return roi_target_probability_original;
 }
@@ -261,8 +266,8 @@ ConditionAssignment assign_conditions(int subject_index, int set_index, int subj
 const std::vector<SyntheticImageSet>& synthetic_image_sets() {
   static const std::vector<SyntheticImageSet> sets{
       {"golfball", {"left", "right"}},
-      {"relief", {"figure2", "figure3"}},
-      {"creatures", {"creature1", "creature2"}},
+      {"relief", {"figure1", "figure3"}},
+      {"creatures", {"creature1", "creature3"}},
   };
   return sets;
 }
@@ -276,7 +281,9 @@ SyntheticStudy generate_synthetic_study(const fs::path& dir, const SyntheticStud
   }
   for (const char* sub : {"stimuli", "masks", "gaze"}) {
     fs::create_directories(dir / sub, ec);
-    if (ec) throw RunError(SourceLocation{(dir / sub).string(), {}, {}}, "cannot create: " + ec.message());
+    if (ec)
+      throw RunError(SourceLocation{(dir / sub).string(), {}, {}},
+                     "cannot create: " + ec.message());
   }
   const auto& sets = synthetic_image_sets();
   const int w = options.stimulus_width_px, h = options.stimulus_height_px;
@@ -288,7 +295,8 @@ SyntheticStudy generate_synthetic_study(const fs::path& dir, const SyntheticStud
     const detail::SyntheticScene scene = detail::draw_scene(static_cast<int>(k), w, h);
     for (int r = 0; r < 2; ++r) {
       regions[k][r] = collect_pixels(scene.region_masks[r]);
-      write_png(dir / "masks" / (sets[k].name + "_" + sets[k].regions[r] + ".png"), scene.region_masks[r]);
+      write_png(dir / "masks" / (sets[k].name + "_" + sets[k].regions[r] + ".png"),
+                scene.region_masks[r]);
     }
     cv::Mat original = scene.original.clone();
     detail::label_synthetic(original);
@@ -320,13 +328,16 @@ SyntheticStudy generate_synthetic_study(const fs::path& dir, const SyntheticStud
   const int trials_per_subject = 3 * static_cast<int>(sets.size());
   SyntheticStudy study;
   study.subjects = options.subjects;
-  progress.stage("synthetic gaze", static_cast<std::int64_t>(options.subjects) * trials_per_subject);
+  progress.stage("synthetic gaze",
+                 static_cast<std::int64_t>(options.subjects) * trials_per_subject);
   for (int s = 0; s < options.subjects; ++s) {
     Rng rng(mix_seed(options.seed * 1000003ULL + static_cast<std::uint64_t>(s)));
-    const double subject_offset = std::normal_distribution<double>(0.0, options.effect.subject_sd)(rng);
+    const double subject_offset =
+        std::normal_distribution<double>(0.0, options.effect.subject_sd)(rng);
     ObserverParams params;
     params.noise_px = 1.5 + std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-    params.fixation_median_ms = 200.0 + 60.0 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    params.fixation_median_ms =
+        200.0 + 60.0 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
     // Trial order: image sets interleaved, method order rotated per subject
     // (a Latin square), so the three images of one set are three trials apart.
     for (int t = 0; t < trials_per_subject; ++t) {
@@ -340,7 +351,8 @@ SyntheticStudy generate_synthetic_study(const fs::path& dir, const SyntheticStud
           std::clamp(options.effect.probability(m) + subject_offset, 0.01, 0.6);
       params.other_region_probability =
           std::clamp(options.effect.roi_target_probability_original + subject_offset, 0.01, 0.6);
-      Observer observer(rng, params, placement, display, regions[k][region], regions[k][1 - region]);
+      Observer observer(rng, params, placement, display, regions[k][region],
+                        regions[k][1 - region]);
       GazeWriter gaze(period_ms);
       observer.run(gaze, onset_ms, offset_ms);
       study.gaze_samples += gaze.count();
@@ -348,12 +360,12 @@ SyntheticStudy generate_synthetic_study(const fs::path& dir, const SyntheticStud
           "gaze/" + subject_id(s) + "_trial" + std::to_string(t + 1) + ".tsv";
       write_file_atomically(dir / gaze_name, gaze.text());
       char row[512];
-      std::snprintf(row, sizeof row, "%s,%d,%s,%s,%s,stimuli/%s,masks/%s_%s.png,%s,%g,%g,%g,%g,%g,%g\n",
-                    subject_id(s).c_str(), t + 1, sets[k].name.c_str(), std::string(to_string(m)).c_str(),
-                    sets[k].regions[region].c_str(), stimulus_name(sets[k], m, region).c_str(),
-                    sets[k].name.c_str(), sets[k].regions[region].c_str(), gaze_name.c_str(),
-                    placement.x_px, placement.y_px, placement.width_px, placement.height_px, onset_ms,
-                    offset_ms);
+      std::snprintf(
+          row, sizeof row, "%s,%d,%s,%s,%s,stimuli/%s,masks/%s_%s.png,%s,%g,%g,%g,%g,%g,%g\n",
+          subject_id(s).c_str(), t + 1, sets[k].name.c_str(), std::string(to_string(m)).c_str(),
+          sets[k].regions[region].c_str(), stimulus_name(sets[k], m, region).c_str(),
+          sets[k].name.c_str(), sets[k].regions[region].c_str(), gaze_name.c_str(), placement.x_px,
+          placement.y_px, placement.width_px, placement.height_px, onset_ms, offset_ms);
       trials << row;
       ++study.trials;
       progress.advance(static_cast<std::int64_t>(s) * trials_per_subject + t + 1);

@@ -13,10 +13,10 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string>& trials_table_columns() {
   static const std::vector<std::string> columns{
-      "subject",         "trial",           "image_set",         "method",
-      "region",          "stimulus",        "roi_mask",          "gaze",
+      "subject",          "trial",           "image_set",         "method",
+      "region",           "stimulus",        "roi_mask",          "gaze",
       "stimulus_left_px", "stimulus_top_px", "stimulus_width_px", "stimulus_height_px",
-      "onset_ms",        "offset_ms"};
+      "onset_ms",         "offset_ms"};
   return columns;
 }
 
@@ -32,7 +32,8 @@ namespace {
 class RowReader {
  public:
   RowReader(const DataTable& table, fs::path folder) : table_(table), folder_(std::move(folder)) {
-    for (const std::string& name : trials_table_columns()) index_[name] = table.require_column(name);
+    for (const std::string& name : trials_table_columns())
+      index_[name] = table.require_column(name);
   }
 
   const std::string& text(std::size_t row, const std::string& column) const {
@@ -48,7 +49,8 @@ class RowReader {
     const std::size_t c = index_.at(column);
     const double v = table_.number(row, c);
     if (!std::isfinite(v)) {
-      throw InputError(table_.location(row, c), "column '" + column + "': expected a finite number");
+      throw InputError(table_.location(row, c),
+                       "column '" + column + "': expected a finite number");
     }
     return v;
   }
@@ -65,8 +67,9 @@ class RowReader {
   std::int64_t integer(std::size_t row, const std::string& column) const {
     const auto v = text::parse_int(text(row, column));
     if (!v) {
-      throw InputError(location(row, column),
-                       "column '" + column + "': expected an integer, got '" + text(row, column) + "'");
+      throw InputError(
+          location(row, column),
+          "column '" + column + "': expected an integer, got '" + text(row, column) + "'");
     }
     return *v;
   }
@@ -119,8 +122,8 @@ TrialsTable read_trials_table(const fs::path& csv) {
     t.subject = reader.text(row, "subject");
     t.trial = reader.integer(row, "trial");
     if (!seen.insert({t.subject, t.trial}).second) {
-      throw InputError(reader.location(row, "trial"),
-                       "subject '" + t.subject + "' has trial " + std::to_string(t.trial) + " twice");
+      throw InputError(reader.location(row, "trial"), "subject '" + t.subject + "' has trial " +
+                                                          std::to_string(t.trial) + " twice");
     }
     t.image_set = reader.text(row, "image_set");
     t.method = reader.method(row);

@@ -123,7 +123,8 @@ TEST_F(AnalyzeCli, MalformedGazeFileNamesTheGazeFile) {
 TEST_F(AnalyzeCli, OneImageSetOnlyIsBadInputAtTheImageSetColumn) {
   std::string out;
   for (const auto line : persuade::text::split(original_csv_, '\n')) {
-    if (line.find("relief") != std::string::npos || line.find("creatures") != std::string::npos) continue;
+    if (line.find("relief") != std::string::npos || line.find("creatures") != std::string::npos)
+      continue;
     if (!line.empty()) out += std::string(line) + "\n";
   }
   write_text(study() / "TRIALS.csv", out);
@@ -136,7 +137,8 @@ TEST_F(AnalyzeCli, RefusesToOverwriteAFolderThatIsNotAReport) {
   write_text(dir_.path() / "out" / "thesis.tex", "precious");
   const auto r = run_persuade({"analyze", "TRIALS.csv", "-o", "../out"}, "", study());
   EXPECT_EQ(r.exit_status, 2);
-  EXPECT_EQ(r.err, "persuade: ../out: folder exists and is not a persuade report; choose another -o\n");
+  EXPECT_EQ(r.err,
+            "persuade: ../out: folder exists and is not a persuade report; choose another -o\n");
   EXPECT_EQ(read_text(dir_.path() / "out" / "thesis.tex"), "precious");
 }
 

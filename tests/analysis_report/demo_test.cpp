@@ -3,8 +3,8 @@
 // every table and figure.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -110,8 +110,8 @@ TEST_F(PlantedDemo, ReportHoldsAllThreeTablesWithFiniteValues) {
   }
   EXPECT_EQ(between_method_rows, 2 * 6);  // 2 measures x (all sets, 3 sets, g-p, o-p)
   const std::string html = read_text(report / "index.html");
-  for (const char* heading : {"Table 1", "Table 2", "Table 3", "Section 6.3.2", "Fig. 6", "Fig. 7",
-                              "Provenance"}) {
+  for (const char* heading :
+       {"Table 1", "Table 2", "Table 3", "Section 6.3.2", "Fig. 6", "Fig. 7", "Provenance"}) {
     EXPECT_NE(html.find(heading), std::string::npos) << heading;
   }
   const std::string trials_hash = persuade::sha256_file_hex(result_->study.trials_csv);

@@ -15,7 +15,8 @@ using persuade::Method;
 namespace {
 
 std::vector<pa::TrialOutcome> load_outcomes() {
-  const auto table = pa::DataTable::read_file(std::string(PERSUADE_REPORT_TEST_DATA) + "/outcomes.csv");
+  const auto table =
+      pa::DataTable::read_file(std::string(PERSUADE_REPORT_TEST_DATA) + "/outcomes.csv");
   std::vector<pa::TrialOutcome> out;
   for (std::size_t r = 0; r < table.row_count(); ++r) {
     pa::TrialOutcome o;
@@ -35,7 +36,8 @@ persuade::SourceLocation locate(std::string_view column) {
 }
 
 const pa::PaperTables& tables() {
-  static const pa::PaperTables t = pa::compute_paper_tables(load_outcomes(), pa::SsType::type3, locate);
+  static const pa::PaperTables t =
+      pa::compute_paper_tables(load_outcomes(), pa::SsType::type3, locate);
   return t;
 }
 
@@ -125,11 +127,12 @@ TEST(PaperTables, Table2PairsEachSubjectsTrialsWithinAnImageSetAsR) {
 }
 
 TEST(PaperTables, Table3IsMeanAndSampleSdOfDwellInSeconds) {
-  const double expected[9][2] = {{0.409585944444, 0.141722529403}, {0.427338888889, 0.158330116221},
-                                 {0.588333888889, 0.152445165488}, {0.388917444444, 0.121728586578},
-                                 {0.380670555556, 0.142599287114}, {0.623088388889, 0.17840684875},
-                                 {0.378215555556, 0.191046220564}, {0.477824722222, 0.0945662190138},
-                                 {0.630430833333, 0.188201392108}};
+  const double expected[9][2] = {
+      {0.409585944444, 0.141722529403}, {0.427338888889, 0.158330116221},
+      {0.588333888889, 0.152445165488}, {0.388917444444, 0.121728586578},
+      {0.380670555556, 0.142599287114}, {0.623088388889, 0.17840684875},
+      {0.378215555556, 0.191046220564}, {0.477824722222, 0.0945662190138},
+      {0.630430833333, 0.188201392108}};
   ASSERT_EQ(tables().table3.size(), 9u);
   for (std::size_t i = 0; i < 9; ++i) {
     EXPECT_NEAR(tables().table3[i].mean, expected[i][0], 1e-10) << i;

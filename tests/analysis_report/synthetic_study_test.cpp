@@ -38,7 +38,8 @@ TEST(SyntheticStudy, WritesATrialsTableWithNineTrialsPerSubjectAndSixtyHertzGaze
   const pa::TrialsTable table = pa::read_trials_table(study.trials_csv);
   ASSERT_EQ(table.rows.size(), 36u);
   std::map<std::string, std::set<std::string>> images_of_subject;
-  for (const auto& t : table.rows) images_of_subject[t.subject].insert(t.stimulus.filename().string());
+  for (const auto& t : table.rows)
+    images_of_subject[t.subject].insert(t.stimulus.filename().string());
   for (const auto& [subject, images] : images_of_subject) EXPECT_EQ(images.size(), 9u) << subject;
 
   const pa::GazeRecording gaze = pa::read_gaze_file(table.rows.front().gaze);

@@ -41,9 +41,9 @@ struct WeightedPoint {
 };
 
 struct HeatmapOptions {
-  double sigma_px = 32.0;  ///< Gaussian blob SD in stimulus-image px
-  double max_alpha = 0.65; ///< opacity of the hottest spot; transparent where nothing was seen
-  std::string title;       ///< drawn in the top-left corner (may be empty)
+  double sigma_px = 32.0;   ///< Gaussian blob SD in stimulus-image px
+  double max_alpha = 0.65;  ///< opacity of the hottest spot; transparent where nothing was seen
+  std::string title;        ///< drawn in the top-left corner (may be empty)
 };
 
 /// Reads `stimulus_png`, accumulates a duration-weighted Gaussian blob per

@@ -53,8 +53,9 @@ std::string_view to_string(Design d);  ///< "between", "repeated"
 struct AnovaRow {
   Measure measure = Measure::roi_percent;
   Design design = Design::between;
-  std::string analysis;  ///< "methods, all sets", "methods, golfball", "gaussian vs persuasion", ...
-  std::string effect;    ///< "method", "image_set", "region", "method:image_set", ...
+  std::string
+      analysis;        ///< "methods, all sets", "methods, golfball", "gaussian vs persuasion", ...
+  std::string effect;  ///< "method", "image_set", "region", "method:image_set", ...
   AnovaEffect stats;
   std::size_t observations = 0;
   std::size_t subjects = 0;  ///< repeated: subjects used
@@ -80,11 +81,11 @@ struct CellSummary {
 
 struct PaperTables {
   std::vector<std::string> image_sets;  ///< in order of first appearance
-  std::vector<AnovaRow> anovas;         ///< every effect of every ANOVA, both measures, both designs
-  std::vector<TTestRow> table2;         ///< per set: o-g, o-p, g-p (ROI %)
-  std::vector<CellSummary> table3;      ///< dwell in seconds
-  std::vector<CellSummary> roi_percent; ///< Fig. 6
-  std::vector<std::string> notes;       ///< subjects left out, analyses skipped and why
+  std::vector<AnovaRow> anovas;     ///< every effect of every ANOVA, both measures, both designs
+  std::vector<TTestRow> table2;     ///< per set: o-g, o-p, g-p (ROI %)
+  std::vector<CellSummary> table3;  ///< dwell in seconds
+  std::vector<CellSummary> roi_percent;  ///< Fig. 6
+  std::vector<std::string> notes;        ///< subjects left out, analyses skipped and why
 };
 
 /// Where a design column is, for errors: returns file:1:column of the

@@ -33,8 +33,8 @@ namespace persuade::analysis {
 /// of the targets are centre-biased points on the stimulus.
 struct PlantedEffect {
   double roi_target_probability_original = 0.16;
-  double roi_target_probability_gaussian = 0.22;
-  double roi_target_probability_persuasion = 0.36;
+  double roi_target_probability_gaussian = 0.24;
+  double roi_target_probability_persuasion = 0.42;
   /// SD of a per-subject offset added to every probability (between-subject
   /// variation in how much anyone looks at regions at all).
   double subject_sd = 0.04;
@@ -45,23 +45,23 @@ struct PlantedEffect {
 };
 
 struct SyntheticStudyOptions {
-  int subjects = 18;            ///< >= 2
+  int subjects = 18;  ///< >= 2
   std::uint64_t seed = 1;
   PlantedEffect effect{};
   DisplayGeometry display = DisplayGeometry::paper_default();
-  double sampling_rate_hz = 60.0;       ///< gaze samples per second
-  double fixation_cross_ms = 500.0;     ///< recorded before stimulus onset
-  double stimulus_duration_ms = 5000.0; ///< paper: 5 s per image
-  int stimulus_width_px = 800;          ///< stimulus image size (pixels)
+  double sampling_rate_hz = 60.0;        ///< gaze samples per second
+  double fixation_cross_ms = 500.0;      ///< recorded before stimulus onset
+  double stimulus_duration_ms = 5000.0;  ///< paper: 5 s per image
+  int stimulus_width_px = 800;           ///< stimulus image size (pixels)
   int stimulus_height_px = 640;
-  double stimulus_scale = 1.25;         ///< drawn on screen scaled by this, centred
+  double stimulus_scale = 1.25;  ///< drawn on screen scaled by this, centred
 };
 
 /// Which region (0 or 1) each method of one image set uses for one subject.
 struct ConditionAssignment {
-  int original_region = 0;   ///< mask the original is analysed against
+  int original_region = 0;  ///< mask the original is analysed against
   int gaussian_region = 0;
-  int persuasion_region = 1; ///< always the other region
+  int persuasion_region = 1;  ///< always the other region
 };
 
 /// Latin-square assignment: gaussian region = (subject + set) mod 2, the
@@ -72,9 +72,9 @@ ConditionAssignment assign_conditions(int subject_index, int set_index, int subj
 struct SyntheticStudy {
   std::filesystem::path trials_csv;  ///< <dir>/TRIALS.csv
   int subjects = 0;
-  int trials = 0;                    ///< rows in TRIALS.csv
-  std::int64_t gaze_samples = 0;     ///< total over all gaze files
-  std::string description;           ///< one paragraph: design + planted effect
+  int trials = 0;                 ///< rows in TRIALS.csv
+  std::int64_t gaze_samples = 0;  ///< total over all gaze files
+  std::string description;        ///< one paragraph: design + planted effect
 };
 
 /// Writes the study into `dir` (created; must not exist or be empty):
@@ -82,13 +82,12 @@ struct SyntheticStudy {
 /// Deterministic for given options (same bytes for the same seed).
 /// Throws InputError for impossible options, RunError on I/O failure.
 SyntheticStudy generate_synthetic_study(const std::filesystem::path& dir,
-                                        const SyntheticStudyOptions& options,
-                                        Progress& progress);
+                                        const SyntheticStudyOptions& options, Progress& progress);
 
 /// The three synthetic image sets and their region names, in study order.
 struct SyntheticImageSet {
-  std::string name;                 ///< "golfball", "relief", "creatures"
-  std::vector<std::string> regions; ///< two names
+  std::string name;                  ///< "golfball", "relief", "creatures"
+  std::vector<std::string> regions;  ///< two names
 };
 const std::vector<SyntheticImageSet>& synthetic_image_sets();
 

@@ -55,8 +55,8 @@ struct TrialSpec {
 const std::vector<std::string>& trials_table_columns();
 
 struct TrialsTable {
-  std::string source;            ///< the CSV path as given (for messages)
-  std::vector<TrialSpec> rows;   ///< in file order
+  std::string source;               ///< the CSV path as given (for messages)
+  std::vector<TrialSpec> rows;      ///< in file order
   std::vector<std::string> header;  ///< the file's column names, in file order
   /// file:1:column of a named column's header cell (column 0 when absent),
   /// for errors about the design found after reading.
