@@ -28,7 +28,7 @@ cv::Mat read_image(const std::filesystem::path& path, int flags) {
 double nice_ceiling(double v) {
   if (!(v > 0)) return 1.0;
   const double magnitude = std::pow(10.0, std::floor(std::log10(v)));
-  for (const double step : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+  for (const double step : {1.0, 2.0, 2.5, 4.0, 5.0, 6.0, 8.0, 10.0}) {
     if (step * magnitude >= v) return step * magnitude;
   }
   return 10 * magnitude;

@@ -17,15 +17,24 @@ using persuade::testing::write_text;
 
 namespace {
 
-// A 4-subject synthetic study in <tmp>/study, generated once per test.
+// A 4-subject synthetic study, generated once and copied to <tmp>/study
+// for every test (tests edit their copy).
 class AnalyzeCli : public ::testing::Test {
  protected:
-  void SetUp() override {
+  static void SetUpTestSuite() {
+    pristine_ = new TempDir;
     pa::SyntheticStudyOptions options;
     options.subjects = 4;
     options.seed = 5;
     persuade::NullProgress progress;
-    pa::generate_synthetic_study(study(), options, progress);
+    pa::generate_synthetic_study(pristine_->path() / "study", options, progress);
+  }
+  static void TearDownTestSuite() {
+    delete pristine_;
+    pristine_ = nullptr;
+  }
+  void SetUp() override {
+    fs::copy(pristine_->path() / "study", study(), fs::copy_options::recursive);
     original_csv_ = read_text(study() / "TRIALS.csv");
   }
   fs::path study() const { return dir_.path() / "study"; }
@@ -59,9 +68,11 @@ class AnalyzeCli : public ::testing::Test {
     }
   }
 
+  static TempDir* pristine_;
   TempDir dir_;
   std::string original_csv_;
 };
+TempDir* AnalyzeCli::pristine_ = nullptr;
 
 }  // namespace
 

@@ -46,7 +46,9 @@ void expect_f(pa::Measure m, pa::Design d, const std::string& analysis, const st
   const pa::AnovaRow* row = pa::find_anova(tables(), m, d, analysis, effect);
   ASSERT_NE(row, nullptr) << analysis << " " << effect;
   EXPECT_NEAR(row->stats.F, expected_f, 1e-7 * expected_f) << analysis << " " << effect;
-  if (expected_df_error > 0) EXPECT_EQ(row->stats.df_error, expected_df_error) << analysis;
+  if (expected_df_error > 0) {
+    EXPECT_EQ(row->stats.df_error, expected_df_error) << analysis;
+  }
 }
 
 constexpr auto kRoi = pa::Measure::roi_percent;
