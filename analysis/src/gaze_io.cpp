@@ -43,8 +43,57 @@ std::string_view trim_cell(std::string_view s) {
 // Parses a whole cell as a double. Empty cells are reported separately so
 // that callers can decide what an empty cell means.
 enum class CellStatus { ok, empty, bad };
+
+// Plain decimals ("-123.45", "16667") with at most 15 significant digits:
+// mantissa and power of ten are exact doubles, so one division gives the
+// correctly rounded value (Clinger's fast path) - the same result as
+// fast_float, without its general machinery; anything else (exponents, nan,
+// long numbers, junk) goes to fast_float. The scan also finds the end of the
+// cell at `p` (one pass over the bytes). Returns ok with cell_end at the delimiter, '\n' or end;
+// otherwise `bad` with cell_end still at the cell's end, for the full parser.
+inline CellStatus scan_plain_decimal(const char* p, const char* end, char delim, double& value,
+                                     const char*& cell_end) {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const char* q = p;
+  const bool negative = q != end && *q == '-';
+  if (negative) ++q;
+  std::uint64_t mantissa = 0;
+  int digits = 0, fraction_digits = 0;
+  bool seen_point = false;
+  for (; q != end; ++q) {
+    const auto d = static_cast<unsigned>(*q - '0');
+    if (d < 10) {
+      mantissa = mantissa * 10 + d;
+      ++digits;
+      fraction_digits += seen_point ? 1 : 0;
+    } else if (*q == '.' && !seen_point) {
+      seen_point = true;
+    } else {
+      break;
+    }
+  }
+  if (q == end || *q == delim || *q == '\n') {
+    cell_end = q;
+    if (digits > 0 && digits <= 15) {
+      const double magnitude = static_cast<double>(mantissa) / kPow10[fraction_digits];
+      value = negative ? -magnitude : magnitude;
+      return CellStatus::ok;
+    }
+    return CellStatus::bad;
+  }
+  while (q != end && *q != delim && *q != '\n') ++q;
+  cell_end = q;
+  return CellStatus::bad;
+}
+
 CellStatus parse_cell(std::string_view cell, double& value) {
   if (cell.empty()) return CellStatus::empty;
+  const char* cell_end = nullptr;
+  if (scan_plain_decimal(cell.data(), cell.data() + cell.size(), '\0', value, cell_end) ==
+      CellStatus::ok) {
+    return CellStatus::ok;
+  }
   const char* first = cell.data();
   const char* last = first + cell.size();
   if (*first == '+') ++first;
@@ -117,6 +166,41 @@ bool usable(double x, double y, double valid_flag) {
   return !(valid_flag == 0.0);
 }
 
+// Asks for transparent huge pages on a large buffer about to be filled:
+// first-touch page faults otherwise dominate reading 10^7 samples.
+template <class T>
+void advise_huge_pages(std::vector<T>& v) {
+  constexpr std::uintptr_t kHuge = 2u << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t end = begin + v.capacity() * sizeof(T);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  if (end > first + kHuge) {
+    ::madvise(reinterpret_cast<void*>(first), (end - first) & ~(kHuge - 1), MADV_HUGEPAGE);
+  }
+}
+
+// Reserves the trace for the number of lines in `body`, estimated from the
+// mean length of its first lines (a full count would cost a pass over the
+// file); the vectors still grow if the estimate is short.
+void reserve_for(GazeTrace& trace, std::string_view body) {
+  std::size_t pos = 0, lines = 0;
+  while (pos < body.size() && lines < 256) {
+    const auto nl = body.find('\n', pos);
+    pos = nl == std::string_view::npos ? body.size() : nl + 1;
+    ++lines;
+  }
+  if (lines == 0) return;
+  const double mean_length = static_cast<double>(pos) / static_cast<double>(lines);
+  const auto expected =
+      static_cast<std::size_t>(static_cast<double>(body.size()) / mean_length * 1.1) + 64;
+  trace.reserve(expected);
+  advise_huge_pages(trace.time_us);
+  advise_huge_pages(trace.x_px);
+  advise_huge_pages(trace.y_px);
+  advise_huge_pages(trace.pupil);
+  advise_huge_pages(trace.valid);
+}
+
 // ---------------------------------------------------------- delimited text
 
 enum Role : int { kTime = 0, kX = 1, kY = 2, kPupil = 3, kValid = 4, kRoleCount = 5 };
@@ -146,9 +230,20 @@ ResolvedColumns resolve_columns(const std::vector<std::string>& header,
     }
     return -1;
   };
+  std::vector<std::string> claimed;
+  if (mapping) {
+    claimed = {mapping->time, mapping->x, mapping->y, mapping->pupil, mapping->valid};
+  } else {
+    claimed = {"time_ms", "time_us", "x_px", "y_px", "pupil", "valid"};
+  }
   const auto missing = [&](const std::string& what, const std::string& wanted) {
     std::string msg = "missing column " + what + " (header has: " + list_names(header) + ")";
-    const std::string hint = text::nearest(wanted, header);
+    // Suggest only columns that no other quantity claims.
+    std::vector<std::string> unclaimed;
+    for (const auto& h : header) {
+      if (std::find(claimed.begin(), claimed.end(), h) == claimed.end()) unclaimed.push_back(h);
+    }
+    const std::string hint = text::nearest(wanted, unclaimed);
     if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
     fail_at(file, header_line, msg);
   };
@@ -241,10 +336,7 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
 
   GazeRecording rec;
   rec.format = delim == '\t' ? GazeFormat::tsv : GazeFormat::csv;
-  // A cheap upper bound on the number of samples avoids reallocation.
-  const std::size_t expected = static_cast<std::size_t>(
-      std::count(text.begin() + static_cast<std::ptrdiff_t>(pos), text.end(), '\n') + 1);
-  rec.trace.reserve(expected);
+  reserve_for(rec.trace, text.substr(pos));
   GazeTrace& tr = rec.trace;
 
   TimeOrderCheck order;
@@ -254,22 +346,30 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
     if (cols.index[role] >= 0) role_of[static_cast<std::size_t>(cols.index[role])] = role;
   }
   std::string_view cell_text[kRoleCount];
+  const char* const text_end = text.data() + text.size();
   while (pos < text.size()) {
-    const std::string_view line = next_line(text, pos);
     ++line_no;
-    if (line.empty() || skippable(line)) continue;
+    // Fast path: cells are scanned straight from the buffer up to '\n'; a
+    // line that may be blank or a comment is cut out first.
+    const char* p = text.data() + pos;
+    const char* end = text_end;
+    const bool cut_line = *p == '#' || *p == '\n' || *p == '\r' || *p == ' ' || *p == '\t';
+    if (cut_line) {
+      const std::string_view line = next_line(text, pos);
+      if (line.empty() || skippable(line)) continue;
+      p = line.data();
+      end = p + line.size();
+    }
     double value[kRoleCount] = {kNaN, kNaN, kNaN, kNaN, kNaN};
-    const char* p = line.data();
-    const char* const end = p + line.size();
     int field = 0;
     for (;; ++field) {
-      const char* cell_end = p;
-      while (cell_end != end && *cell_end != delim) ++cell_end;
       const int role = role_of[static_cast<std::size_t>(field)];
+      const char* cell_end = p;
       if (role >= 0) {
+        CellStatus status = scan_plain_decimal(p, end, delim, value[role], cell_end);
         const std::string_view cell(p, static_cast<std::size_t>(cell_end - p));
         cell_text[role] = cell;
-        const CellStatus status = parse_cell(cell, value[role]);
+        if (status != CellStatus::ok) status = parse_cell(cell, value[role]);
         if (status == CellStatus::bad) {
           fail_at(file, line_no, field + 1,
                   "column '" + cols.name[role] + "': expected a number, got '" +
@@ -279,9 +379,21 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
         if (role == kTime && status == CellStatus::empty) {
           fail_at(file, line_no, field + 1, "column '" + cols.name[role] + "': empty time");
         }
+      } else {
+        while (cell_end != end && *cell_end != delim && *cell_end != '\n') ++cell_end;
       }
-      if (field == cols.last_needed) break;
-      if (cell_end == end) {
+      if (field == cols.last_needed) {
+        if (!cut_line) {
+          const void* nl =
+              *cell_end == '\n'
+                  ? cell_end
+                  : std::memchr(cell_end, '\n', static_cast<std::size_t>(text_end - cell_end));
+          pos = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1
+                   : text.size();
+        }
+        break;
+      }
+      if (cell_end == end || *cell_end == '\n') {
         // Name the first needed column the line does not reach.
         int missing_field = cols.last_needed;
         for (int r = 0; r < kRoleCount; ++r) {
@@ -392,7 +504,7 @@ GazeRecording parse_asc(std::string_view text, std::string_view file,
   GazeRecording rec;
   rec.format = GazeFormat::asc;
   GazeTrace& tr = rec.trace;
-  tr.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n') + 1));
+  reserve_for(tr, text);
   AscLayout layout;
   TimeOrderCheck order;
   std::size_t pos = 0;
@@ -633,31 +745,56 @@ double estimate_sample_interval_us(const GazeTrace& trace, std::string_view file
                      "need at least two samples to measure the sampling interval, got " +
                          std::to_string(trace.size()));
   }
-  std::vector<TimeUs> diffs;
-  diffs.reserve(trace.size() - 1);
+  // Exact median without sorting 10^7 values: a counting histogram of the
+  // (integer microsecond) differences below 65.536 ms - every tracker above
+  // 15.3 Hz - plus a sorted list of the rare larger ones (pauses, drops).
+  constexpr std::size_t kBins = 1u << 16;
+  std::vector<std::uint32_t> counts(kBins, 0);
+  std::vector<TimeUs> large;
+  std::int64_t positive = 0;
   for (std::size_t i = 1; i < trace.size(); ++i) {
     const TimeUs d = trace.time_us[i] - trace.time_us[i - 1];
-    if (d > 0) diffs.push_back(d);
+    if (d <= 0) continue;
+    ++positive;
+    if (static_cast<std::uint64_t>(d) < kBins) {
+      ++counts[static_cast<std::size_t>(d)];
+    } else {
+      large.push_back(d);
+    }
   }
-  if (diffs.empty()) {
+  if (positive == 0) {
     throw InputError(SourceLocation{std::string(file_name), {}, {}},
                      "all timestamps are equal; cannot measure the sampling interval");
   }
+  std::sort(large.begin(), large.end());
+  // Lower median: the element of rank (positive - 1) / 2.
+  const std::int64_t rank = (positive - 1) / 2;
+  double median = 0;
+  std::int64_t seen = 0;
+  bool found = false;
+  for (std::size_t d = 0; d < kBins && !found; ++d) {
+    seen += counts[d];
+    if (seen > rank) {
+      median = static_cast<double>(d);
+      found = true;
+    }
+  }
+  if (!found) median = static_cast<double>(large[static_cast<std::size_t>(rank - seen)]);
   // The median is robust to dropped samples and pauses; the mean of the
   // differences near it then recovers a fractional period from jittered
   // integer timestamps (60 Hz in whole ms: 16, 17, 17 -> 16.667 ms).
-  const auto mid = diffs.begin() + static_cast<std::ptrdiff_t>((diffs.size() - 1) / 2);
-  std::nth_element(diffs.begin(), mid, diffs.end());
-  const double median = static_cast<double>(*mid);
   double sum = 0;
   std::int64_t count = 0;
-  for (const TimeUs d : diffs) {
-    const auto dd = static_cast<double>(d);
-    if (dd >= 0.5 * median && dd <= 1.5 * median) {
-      sum += dd;
-      ++count;
+  const auto take = [&](double d, std::int64_t times) {
+    if (d >= 0.5 * median && d <= 1.5 * median) {
+      sum += d * static_cast<double>(times);
+      count += times;
     }
+  };
+  for (std::size_t d = 1; d < kBins; ++d) {
+    if (counts[d] != 0) take(static_cast<double>(d), counts[d]);
   }
+  for (const TimeUs d : large) take(static_cast<double>(d), 1);
   return sum / static_cast<double>(count);
 }
 
