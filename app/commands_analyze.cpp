@@ -1,5 +1,6 @@
 // `persuade analyze TRIALS.csv -o REPORT_DIR`: wiring only; the work is in
 // persuade::analysis::analyze_trials (analysis/report.hpp).
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
@@ -28,6 +29,12 @@ struct AnalyzeArgs {
   bool json = false;
 };
 
+std::string number_text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
+
 analysis::AnalyzeOptions to_options(const AnalyzeArgs& a) {
   analysis::AnalyzeOptions o;
   if (!a.display.empty()) o.display = DisplayGeometry::parse(a.display);
@@ -42,10 +49,11 @@ analysis::AnalyzeOptions to_options(const AnalyzeArgs& a) {
   if (!a.columns.empty()) o.gaze.columns = analysis::ColumnMapping::parse(a.columns);
   o.command_line = "persuade analyze " + a.trials_csv + " -o " + a.output + " --display " +
                    o.display.to_string() + " --detector " + a.detector + " --velocity " +
-                   std::to_string(a.velocity_deg_s) + " --merge-px " + std::to_string(a.merge_px) +
-                   " --min-ms " + std::to_string(a.min_ms) + " --max-track-loss " +
-                   std::to_string(a.max_track_loss_percent) + " --ss-type " +
-                   std::to_string(a.ss_type);
+                   number_text(a.velocity_deg_s) + " --merge-px " + number_text(a.merge_px) +
+                   " --min-ms " + number_text(a.min_ms) + " --max-track-loss " +
+                   number_text(a.max_track_loss_percent) + " --ss-type " +
+                   std::to_string(a.ss_type) + " --heatmap-sigma " +
+                   number_text(a.heatmap_sigma_deg);
   return o;
 }
 
