@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(app)
 add_subdirectory(protocols)
+add_subdirectory(analysis_report)
 add_subdirectory(analysis_stats)
 add_subdirectory(store)
 add_subdirectory(stimulus)
