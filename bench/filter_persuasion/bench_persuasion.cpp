@@ -69,7 +69,11 @@ void BM_PersuasionFilter650K(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(candidates);
   state.counters["peak_rss_MB"] = peak_rss_mb();
 }
-BENCHMARK(BM_PersuasionFilter650K)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PersuasionFilter650K)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(3);
 
 // What `persuade filter --json` reports as seconds: ROI selection, distance
 // field, neighbour search and the 5 iterations.
@@ -81,7 +85,11 @@ void BM_PersuadeMeshPipeline650K(benchmark::State& state) {
   }
   state.counters["peak_rss_MB"] = peak_rss_mb();
 }
-BENCHMARK(BM_PersuadeMeshPipeline650K)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PersuadeMeshPipeline650K)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(2);
 
 void BM_BilateralFastOneIteration(benchmark::State& state) {
   const Scene& s = scene();
@@ -95,7 +103,10 @@ void BM_BilateralFastOneIteration(benchmark::State& state) {
   }
   state.counters["involved"] = static_cast<double>(set.size());
 }
-BENCHMARK(BM_BilateralFastOneIteration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BilateralFastOneIteration)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_BilateralBaselineOneIteration(benchmark::State& state) {
   const Scene& s = scene();
@@ -113,7 +124,11 @@ void BM_BilateralBaselineOneIteration(benchmark::State& state) {
   state.counters["max_abs_diff"] = (fast - reference).cwiseAbs().maxCoeff();
   state.counters["max_abs_d"] = reference.cwiseAbs().maxCoeff();
 }
-BENCHMARK(BM_BilateralBaselineOneIteration)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_BilateralBaselineOneIteration)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 

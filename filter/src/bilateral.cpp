@@ -37,14 +37,14 @@ struct KernelArgs {
   const float* x;
   const float* y;
   const float* z;
-  float radius2;      // (2σ_c)²
-  float inv_2sc2;     // 1 / 2σ_c²
+  float radius2;        // (2σ_c)²
+  float inv_2sc2;       // 1 / 2σ_c²
   float fixed_sigma_f;  // <= 0: per-vertex std-dev
 };
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displacement(
-    const KernelArgs& a, int self, const float n[3], const int* candidates, int count,
-    float* bt, float* bh, float* bm) {
+    const KernelArgs& a, int self, const float n[3], const int* candidates, int count, float* bt,
+    float* bh, float* bm) {
   const float xi = a.x[self], yi = a.y[self], zi = a.z[self];
   float inside = 0, sum_h = 0;
 #pragma omp simd reduction(+ : inside, sum_h)
@@ -93,7 +93,9 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displac
 
 }  // namespace
 
-double default_sigma_c(const Vertices& V) { return 0.003 * bounding_box_diagonal(V); }
+double default_sigma_c(const Vertices& V) {
+  return 0.003 * bounding_box_diagonal(V);
+}
 
 BilateralDisplacementSolver::BilateralDisplacementSolver(const Vertices& V,
                                                          std::span<const int> vertices,
@@ -142,7 +144,8 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
             [&](int a, int b) { return local_of_set_[a] < local_of_set_[b]; });
   offsets_.assign(vertices_.size() + 1, 0);
   for (std::size_t s = 0; s < set_order_.size(); ++s) {
-    offsets_[s + 1] = offsets_[s] + static_cast<std::int64_t>(lists[static_cast<std::size_t>(set_order_[s])].size());
+    offsets_[s + 1] = offsets_[s] + static_cast<std::int64_t>(
+                                        lists[static_cast<std::size_t>(set_order_[s])].size());
   }
   candidates_.resize(static_cast<std::size_t>(offsets_.back()));
 #pragma omp parallel for schedule(dynamic, 256)
@@ -183,8 +186,10 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
     z_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 2) - origin_[2]);
   }
   const float two_sc = static_cast<float>(2.0 * sigma_c_);
-  const KernelArgs args{x_.data(),          y_.data(),
-                        z_.data(),          two_sc * two_sc,
+  const KernelArgs args{x_.data(),
+                        y_.data(),
+                        z_.data(),
+                        two_sc * two_sc,
                         static_cast<float>(1.0 / (2.0 * sigma_c_ * sigma_c_)),
                         static_cast<float>(sigma_f_)};
   d.resize(static_cast<Eigen::Index>(vertices_.size()));

@@ -44,23 +44,28 @@ struct Operator {
   }
 };
 
-// CGLS (conjugate gradients on the normal equations) from x = 0: the
-// residual ‖C x − b‖ falls monotonically whatever C's spectrum, and the
-// iteration count is the regularisation.
-Eigen::VectorXd cgls(const Operator& op, const Eigen::VectorXd& b, int iterations) {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size()), r = b, s, q;
-  op.apply_transpose(r, s);
-  Eigen::VectorXd p = s;
-  double gamma = s.squaredNorm();
-  for (int it = 0; it < iterations && gamma > 0; ++it) {
-    op.apply(p, q);
-    const double alpha = gamma / q.squaredNorm();
-    x += alpha * p;
-    r -= alpha * q;
-    op.apply_transpose(r, s);
-    const double next = s.squaredNorm();
-    p = s + (next / gamma) * p;
-    gamma = next;
+// Landweber iteration x ← x + ω Cᵀ(b − C x) from x = 0 with ω = 1/(‖C‖₁‖C‖∞)
+// ≤ 1/‖C‖₂²: stable whatever C's spectrum (C is not symmetric and, cut at
+// 2σ, not positive definite), and the iteration count is the
+// regularisation: components with small singular values are barely touched.
+Eigen::VectorXd landweber(const Operator& op, const Eigen::VectorXd& b, int iterations) {
+  const auto rows = static_cast<Eigen::Index>(op.offsets.size()) - 1;
+  Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(rows), column_sum = Eigen::VectorXd::Zero(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    for (std::int64_t e = op.offsets[static_cast<std::size_t>(i)];
+         e < op.offsets[static_cast<std::size_t>(i) + 1]; ++e) {
+      const double w = std::abs(op.weights[static_cast<std::size_t>(e)]);
+      row_sum[i] += w;
+      column_sum[op.columns[static_cast<std::size_t>(e)]] += w;
+    }
+  }
+  const double bound = row_sum.maxCoeff() * column_sum.maxCoeff();
+  const double omega = bound > 0 ? 1.0 / bound : 0.0;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size()), y, g;
+  for (int it = 0; it < iterations; ++it) {
+    op.apply(x, y);
+    op.apply_transpose(b - y, g);
+    x += omega * g;
   }
   return x;
 }
@@ -143,7 +148,7 @@ Eigen::VectorXd computed_curvature_change(const Mesh& mesh, const DistanceField&
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
   for (double scale : o.scales_over_r) {
     const Operator op = centre_surround(mesh.V, unknowns, column_of, scale * r, o);
-    sum += cgls(op, target, o.iterations);
+    sum += landweber(op, target, o.iterations);
   }
   Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
   for (Eigen::Index i = 0; i < m; ++i) out[unknowns[static_cast<std::size_t>(i)]] = sum[i];

@@ -44,7 +44,8 @@ Eigen::VectorXd scaled_computed_map(const Mesh& mesh, const DistanceField& field
 FilterMethod parse_filter_method(std::string_view text) {
   if (text == "persuasion") return FilterMethod::persuasion;
   if (text == "gaussian") return FilterMethod::gaussian;
-  throw InputError("--method: expected 'persuasion' or 'gaussian', got '" + std::string(text) + "'");
+  throw InputError("--method: expected 'persuasion' or 'gaussian', got '" + std::string(text) +
+                   "'");
 }
 
 CurvatureMapKind parse_curvature_map_kind(std::string_view text) {
@@ -58,8 +59,8 @@ void validate_persuasion_options(const PersuasionOptions& o) {
   if (o.iterations < 1 || o.iterations > 1000) {
     throw InputError("--iterations: must be in 1..1000 (got " + std::to_string(o.iterations) + ")");
   }
-  for (const auto& [name, value] : {std::pair{"--sigma-c", o.bilateral.sigma_c},
-                                    std::pair{"--sigma-f", o.bilateral.sigma_f}}) {
+  for (const auto& [name, value] :
+       {std::pair{"--sigma-c", o.bilateral.sigma_c}, std::pair{"--sigma-f", o.bilateral.sigma_f}}) {
     if (!std::isfinite(value) || value < 0) {
       throw InputError(std::string(name) + ": must be a positive length (got " +
                        std::to_string(value) + ")");
@@ -101,9 +102,9 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
     // σ scales with r; with several regions each vertex uses its own r.
     gaussian_sigma_ = filter::gaussian_sigma(1.0, options_.lambda, options_.gaussian_area);
     for (int v : involved_) {
-      delta_c_[v] = gaussian_curvature_change(field.dist[v], field.radius[v],
-                                              options_.lambda.lambda_plus,
-                                              gaussian_sigma_ * field.radius[v]);
+      delta_c_[v] =
+          gaussian_curvature_change(field.dist[v], field.radius[v], options_.lambda.lambda_plus,
+                                    gaussian_sigma_ * field.radius[v]);
     }
     gaussian_sigma_ *= *std::max_element(field.region_radius.begin(), field.region_radius.end());
   } else if (options_.map == CurvatureMapKind::computed) {
@@ -137,14 +138,20 @@ PersuasionFilter::~PersuasionFilter() = default;
 
 std::int64_t PersuasionFilter::count_degenerate(const Vertices& V,
                                                 std::vector<int>* bad_faces) const {
+  const auto n = static_cast<std::int64_t>(faces_.size());
+  std::vector<char> bad(static_cast<std::size_t>(n), 0);
   std::int64_t count = 0;
-  for (std::size_t i = 0; i < faces_.size(); ++i) {
-    const Eigen::RowVector3d c = face_cross(V, mesh_.F, faces_[i]);
-    const bool degenerate = 0.5 * c.norm() <= min_area_ ||
-                            c.dot(input_face_normals_.row(static_cast<Eigen::Index>(i))) <= 0;
-    if (degenerate) {
-      ++count;
-      if (bad_faces) bad_faces->push_back(faces_[i]);
+#pragma omp parallel for reduction(+ : count)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const Eigen::RowVector3d c = face_cross(V, mesh_.F, faces_[static_cast<std::size_t>(i)]);
+    const bool degenerate = 0.5 * c.norm() <= min_area_ || c.dot(input_face_normals_.row(i)) <= 0;
+    bad[static_cast<std::size_t>(i)] = degenerate;
+    count += degenerate;
+  }
+  if (bad_faces) {
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (bad[static_cast<std::size_t>(i)])
+        bad_faces->push_back(faces_[static_cast<std::size_t>(i)]);
     }
   }
   return count;
@@ -173,7 +180,8 @@ IterationReport PersuasionFilter::step(Vertices& V) {
   // Damping: shorten the step of every corner of a bad face until none is
   // left, withdrawing it entirely in the end.
   std::vector<int> position(static_cast<std::size_t>(V.rows()), -1);
-  for (Eigen::Index k = 0; k < count; ++k) position[static_cast<std::size_t>(involved_[k])] = static_cast<int>(k);
+  for (Eigen::Index k = 0; k < count; ++k)
+    position[static_cast<std::size_t>(involved_[k])] = static_cast<int>(k);
   std::vector<char> damped(static_cast<std::size_t>(count), 0);
   for (int round = 0; round <= kDampingHalvings && !bad.empty(); ++round) {
     const double keep = round < kDampingHalvings ? 0.5 : 0.0;
@@ -224,7 +232,7 @@ PersuadeMeshResult persuade_mesh(const Mesh& mesh, const std::vector<RoiSpec>& r
   }
   PersuadeMeshResult result;
   result.field = GeodesicDistanceSolver(mesh).distance_field(selections, names, roi.source_name,
-                                                              filter_band_radii(options));
+                                                             filter_band_radii(options));
   PersuasionFilter filter(mesh, result.field, options);
   result.V = filter.run(&result.iterations);
   result.delta_c = filter.delta_c();

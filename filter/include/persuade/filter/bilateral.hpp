@@ -71,15 +71,15 @@ class BilateralDisplacementSolver {
 
   double sigma_c_;
   double sigma_f_;
-  double reach_;                  // 2σ_c (1 + margin)
-  std::vector<int> vertices_;     // the set, caller's order
-  std::vector<int> local_of_set_; // set position -> local (sorted) index
-  std::vector<int> global_;       // local index -> vertex index
+  double reach_;                       // 2σ_c (1 + margin)
+  std::vector<int> vertices_;          // the set, caller's order
+  std::vector<int> local_of_set_;      // set position -> local (sorted) index
+  std::vector<int> global_;            // local index -> vertex index
   std::vector<std::int64_t> offsets_;  // per set vertex in local order of the set
-  std::vector<int> candidates_;   // local indices
-  std::vector<int> set_order_;    // set positions in processing (cell) order
-  Vertices built_at_;             // positions of the locals when built (#local by 3)
-  std::vector<float> x_, y_, z_;  // current local positions relative to origin_
+  std::vector<int> candidates_;        // local indices
+  std::vector<int> set_order_;         // set positions in processing (cell) order
+  Vertices built_at_;                  // positions of the locals when built (#local by 3)
+  std::vector<float> x_, y_, z_;       // current local positions relative to origin_
   Eigen::RowVector3d origin_;
   int builds_ = 0;
 };
