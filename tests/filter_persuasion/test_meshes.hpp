@@ -1,8 +1,10 @@
 #pragma once
 // Small analytic meshes for the persuasion tests (no files needed).
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "persuade/filter/mesh.hpp"
 
@@ -70,6 +72,36 @@ inline Mesh make_icosphere(int levels, double radius = 1.0) {
   for (std::size_t i = 0; i < v.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = radius * v[i];
   m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
   for (std::size_t i = 0; i < f.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = f[i];
+  return m;
+}
+
+}  // namespace persuade::filter::testing
+
+namespace persuade::filter::testing {
+
+/// A golf-ball stand-in: an icosphere with `dimples` spherical-cap dimples
+/// (depth `depth`, angular radius `size`) centred on a Fibonacci lattice.
+inline Mesh make_dimpled_sphere(int levels, int dimples = 120, double depth = 0.015,
+                                double size = 0.13) {
+  Mesh m = make_icosphere(levels);
+  std::vector<Eigen::RowVector3d> centres;
+  const double golden = 3.14159265358979 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < dimples; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / dimples, s = std::sqrt(1.0 - z * z);
+    centres.emplace_back(s * std::cos(golden * i), s * std::sin(golden * i), z);
+  }
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    const Eigen::RowVector3d p = m.V.row(v);
+    double radius = 1.0;
+    for (const auto& c : centres) {
+      const double angle = std::acos(std::clamp(p.dot(c), -1.0, 1.0));
+      if (angle < size) {
+        const double u = angle / size;
+        radius -= depth * (1 - u * u) * (1 - u * u);
+      }
+    }
+    m.V.row(v) = p * radius;
+  }
   return m;
 }
 
