@@ -119,6 +119,7 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   for (std::size_t k = 0; k < vertices_.size(); ++k) {
     const int v = vertices_[k];
     const double q[3] = {V(v, 0), V(v, 1), V(v, 2)};
+    lists[k].reserve(128);
     grid.for_each_within(q, reach_, [&](int p, double) {
       if (p != v) lists[k].push_back(p);
     });
@@ -154,7 +155,8 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
     for (std::size_t i = 0; i < list.size(); ++i) {
       list[i] = local[static_cast<std::size_t>(list[i])];
     }
-    std::sort(list.begin(), list.end());
+    // Already ascending: the grid visits points in its sorted order and
+    // local numbers follow that order.
     std::copy(list.begin(), list.end(), candidates_.begin() + offsets_[s]);
   }
   built_at_.resize(static_cast<Eigen::Index>(global_.size()), 3);
