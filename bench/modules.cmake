@@ -1,5 +1,6 @@
 # Benchmark folders, one per module (merged by union across branches).
 add_subdirectory(store)
 add_subdirectory(analysis_gaze)
+add_subdirectory(filter_persuasion)
 add_subdirectory(filter_core)
 add_subdirectory(stimulus)

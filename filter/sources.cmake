@@ -1,4 +1,10 @@
 # Sources of persuade::filter, one per line (merged by union across branches).
+list(APPEND FILTER_SOURCES src/curvature_change.cpp)
+list(APPEND FILTER_SOURCES src/roi.cpp)
+list(APPEND FILTER_SOURCES src/distance_field.cpp)
+list(APPEND FILTER_SOURCES src/bilateral.cpp)
+list(APPEND FILTER_SOURCES src/persuasion.cpp)
+list(APPEND FILTER_SOURCES src/computed_map.cpp)
 list(APPEND FILTER_SOURCES src/mesh_io.cpp)
 list(APPEND FILTER_SOURCES src/mesh_check.cpp)
 list(APPEND FILTER_SOURCES src/normals.cpp)
@@ -11,3 +17,5 @@ list(APPEND FILTER_SOURCES src/saliency_common.cpp)
 list(APPEND FILTER_SOURCES src/saliency.cpp)
 list(APPEND FILTER_SOURCES src/saliency_reference.cpp)
 set_source_files_properties(src/saliency.cpp src/saliency_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The bilateral kernel needs -O3 for GCC to vectorise its omp-simd reductions (gathers, exp).
+set_source_files_properties(src/bilateral.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
