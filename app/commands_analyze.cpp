@@ -1,12 +1,19 @@
-// `persuade analyze TRIALS.csv -o REPORT_DIR`: wiring only; the work is in
-// persuade::analysis::analyze_trials (analysis/report.hpp).
+// `persuade analyze TRIALS.csv|STORE -o REPORT_DIR`: wiring only; the work is
+// in persuade::analysis::analyze_trials (analysis/report.hpp). A recording
+// store (told apart by its content) is first turned into the same trials
+// table (analysis/store_trials.hpp).
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "persuade/analysis/report.hpp"
+#include "persuade/analysis/store_trials.hpp"
+#include "persuade/core/store/store_reader.hpp"
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
 
@@ -26,6 +33,7 @@ struct AnalyzeArgs {
   double heatmap_sigma_deg = 1.0;
   std::string gaze_format = "auto";
   std::string columns;
+  std::string stimuli;
   bool json = false;
 };
 
@@ -57,11 +65,40 @@ analysis::AnalyzeOptions to_options(const AnalyzeArgs& a) {
   return o;
 }
 
+// A temporary folder removed on every exit path.
+struct ScratchDir {
+  std::filesystem::path path;
+  explicit ScratchDir(const std::filesystem::path& near) {
+    path = near;
+    path += ".analyze-tmp-" + std::to_string(::getpid());
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
 void run_analyze(const AnalyzeArgs& a) {
-  const analysis::AnalyzeOptions options = to_options(a);
+  analysis::AnalyzeOptions options = to_options(a);
   const auto progress = make_terminal_progress(a.json);
+  std::filesystem::path trials = a.trials_csv;
+  std::unique_ptr<ScratchDir> scratch;
+  if (store::looks_like_recording_store(a.trials_csv)) {
+    const std::filesystem::path store_path = a.trials_csv;
+    const std::filesystem::path stimuli =
+        a.stimuli.empty() ? store_path.parent_path() / "stimuli" : std::filesystem::path(a.stimuli);
+    scratch = std::make_unique<ScratchDir>(std::filesystem::absolute(a.output));
+    const auto exported = analysis::export_store_trials(store_path, stimuli, scratch->path);
+    trials = exported.trials_csv;
+    options.study_note = exported.provenance;
+    if (options.display.to_string() == DisplayGeometry::paper_default().to_string() && a.display.empty()) {
+      options.display = store::StoreReader(store_path).study().display;
+    }
+  }
   const analysis::AnalysisSummary summary =
-      analysis::analyze_trials(a.trials_csv, a.output, options, *progress);
+      analysis::analyze_trials(trials, a.output, options, *progress);
   if (a.json) {
     nlohmann::json j = nlohmann::json::parse(read_file(summary.report_dir / "summary.json"));
     j["report_dir"] = summary.report_dir.string();
@@ -80,8 +117,11 @@ void register_analyze_commands(CLI::App& root) {
   auto args = std::make_shared<AnalyzeArgs>();
   auto* cmd = root.add_subcommand(
       "analyze", "The paper's Tables 1-3, Fig. 6 and Fig. 7 from a TRIALS.csv (docs/analysis.md)");
-  cmd->add_option("TRIALS", args->trials_csv, "TRIALS.csv: one row per (subject, trial)")
+  cmd->add_option("TRIALS", args->trials_csv,
+                  "TRIALS.csv (one row per subject and trial) or a recording store")
       ->required();
+  cmd->add_option("--stimuli", args->stimuli,
+                  "With a store: the stimulus folder (default: 'stimuli' beside the store)");
   cmd->add_option("-o,--output", args->output, "Report folder (written atomically)")->required();
   cmd->add_option("--display", args->display,
                   "Display geometry WxHpx,WxHmm,Dmm (default: the paper's "
