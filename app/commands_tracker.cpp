@@ -4,8 +4,11 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <thread>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -14,7 +17,9 @@
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/display.hpp"
 #include "persuade/core/error.hpp"
+#include "persuade/core/store/recording_store.hpp"
 #include "persuade/core/text.hpp"
+#include "persuade/core/version.hpp"
 #include "persuade/tracker/calibration.hpp"
 #include "persuade/tracker/emulator.hpp"
 #include "persuade/tracker/port.hpp"
@@ -173,8 +178,38 @@ struct RecordOptions {
   double seconds = 0;
   std::string output;
   std::string calibration;
+  std::string store;
+  std::string subject = "S01";
   bool json = false;
 };
+
+/// Opens (or creates) the store and starts a session for `subject`.
+std::pair<std::unique_ptr<store::RecordingStore>, std::int64_t> open_store_session(
+    const RecordOptions& o, double rate_hz) {
+  std::unique_ptr<store::RecordingStore> db;
+  if (std::filesystem::exists(o.store)) {
+    db = store::RecordingStore::open(o.store);
+  } else {
+    store::StudyInfo study;
+    study.name = "persuade tracker record";
+    study.program_version = std::string(persuade::version());
+    db = store::RecordingStore::create(o.store, study);
+  }
+  try {
+    store::SubjectRecord subject;
+    subject.code = o.subject;
+    db->add_subject(subject);
+  } catch (const InputError& e) {
+    // A further session of a subject already in the store.
+    if (e.message().find("already exists") == std::string::npos) throw;
+  }
+  store::SessionRecord session;
+  session.subject_code = o.subject;
+  session.tracker_uri = o.uri;
+  session.sampling_rate_hz = rate_hz;
+  const std::int64_t id = db->begin_session(session);
+  return {std::move(db), id};
+}
 
 void run_record(const RecordOptions& o) {
   if (!(o.seconds > 0)) throw InputError("--seconds: must be positive");
@@ -190,9 +225,19 @@ void run_record(const RecordOptions& o) {
   options.clock = &clock;
   auto tracker = tr::open_tracker(o.uri, options);
   const tr::Capabilities caps = tracker->capabilities();
-  AtomicOutput output(o.output);
+  if (o.output.empty() && o.store.empty())
+    throw InputError("record: give -o FILE.tsv, --store FILE.db or both");
+  std::optional<AtomicOutput> output_file;
+  if (!o.output.empty()) output_file.emplace(o.output);
+  std::ostringstream discard;
+  std::ostream& output_stream =
+      output_file ? static_cast<std::ostream&>(output_file->stream()) : discard;
+  std::unique_ptr<store::RecordingStore> db;
+  std::int64_t session_id = 0;
+  if (!o.store.empty()) std::tie(db, session_id) = open_store_session(o, caps.nominal_rate_hz);
+  std::vector<GazeSample> gaze_rows;
   tr::RecordingHeader header{o.uri, caps.nominal_rate_hz, caps.format, calibration_json};
-  tr::TsvRecordingWriter writer(output.stream(), header);
+  tr::TsvRecordingWriter writer(output_stream, header);
   catch_interrupts();
   tracker->start();
   const TimeUs started = clock.now_us();
@@ -204,14 +249,20 @@ void run_record(const RecordOptions& o) {
   auto drain = [&] {
     for (;;) {
       const std::size_t n = tracker->pull(buffer);
+      gaze_rows.clear();
       for (std::size_t i = 0; i < n; ++i) {
         if (map) tr::apply_calibration(*map, buffer[i]);
         writer.write(buffer[i]);
+        gaze_rows.push_back(buffer[i].gaze);
         if (first_host < 0) first_host = buffer[i].gaze.host_time_us;
         last_host = buffer[i].gaze.host_time_us;
       }
+      if (db && n > 0) db->record_samples(session_id, gaze_rows);
       rows += static_cast<std::int64_t>(n);
-      for (const auto& m : tracker->pull_messages()) writer.write(m);
+      for (const auto& m : tracker->pull_messages()) {
+        writer.write(m);
+        if (db) db->record_message(session_id, m);
+      }
       if (n < buffer.size()) return;
     }
   };
@@ -225,15 +276,23 @@ void run_record(const RecordOptions& o) {
   } catch (const RunError& e) {
     // Keep what was recorded, then report the failure.
     failure = e;
-    output.stream() << "# error\t" << e.what() << '\n';
+    output_stream << "# error\t" << e.what() << '\n';
+    if (db)
+      db->record_message(session_id,
+                         Message{0, clock.now_us(), std::string("tracker_error ") + e.what()});
   }
   tracker->stop();
-  // A run that failed before recording anything leaves no file.
-  if (rows > 0 || !failure) output.commit();
+  // A run that failed before recording anything leaves no TSV file.
+  if (output_file && (rows > 0 || !failure)) output_file->commit();
+  if (db) {
+    db->end_session(session_id);
+    db->close();
+  }
   const tr::TrackerStats st = tracker->stats();
   const double span_s = last_host > first_host ? (last_host - first_host) * 1e-6 : 0.0;
   const double rate = span_s > 0 ? (static_cast<double>(rows) - 1) / span_s : 0.0;
   json j{{"output", o.output},
+         {"store", o.store},
          {"records", rows},
          {"rate_hz", rate},
          {"nominal_rate_hz", caps.nominal_rate_hz},
@@ -372,7 +431,10 @@ void register_tracker_commands(CLI::App& root) {
   record->add_option("uri", rec.uri, "Tracker URI (iscan:PATH?..., sim:..., replay:FILE)")
       ->required();
   record->add_option("--seconds", rec.seconds, "How long to record")->required();
-  record->add_option("-o,--output", rec.output, "Output TSV")->required();
+  record->add_option("-o,--output", rec.output, "Output TSV");
+  record->add_option("--store", rec.store,
+                     "Also write to this recording store (created if missing)");
+  record->add_option("--subject", rec.subject, "Subject code in the store")->capture_default_str();
   record->add_option("--calibration", rec.calibration, "Calibration JSON (from tracker calibrate)");
   record->add_flag("--json", rec.json, "Print the summary as one JSON object");
   record->callback([] { run_record(rec); });

@@ -92,6 +92,23 @@ TEST(TrackerCli, RecordAppliesACalibrationAndReplayReadsTheFile) {
   EXPECT_NE(read_text(dir / "r.tsv").find("# calibration\t{"), std::string::npos);
 }
 
+TEST(TrackerCli, RecordWritesToTheStoreAcrossSessions) {
+  TempDir dir;
+  const auto db = (dir / "study.db").string();
+  for (int session = 0; session < 2; ++session) {
+    const auto r = run_persuade({"tracker", "record", "sim:?rate=100", "--seconds", "0.5",
+                                 "--store", db, "--subject", "S07", "--json"});
+    ASSERT_EQ(r.exit_status, 0) << r.err;
+  }
+  const auto e = run_persuade({"export", "csv", db, "-o", (dir / "csv").string()});
+  ASSERT_EQ(e.exit_status, 0) << e.err;
+  const std::string samples = read_text(dir / "csv" / "samples.csv");
+  const auto rows = std::count(samples.begin(), samples.end(), '\n') - 1;
+  EXPECT_NEAR(static_cast<double>(rows), 2 * 51.0, 4.0);
+  const std::string sessions = read_text(dir / "csv" / "sessions.csv");
+  EXPECT_EQ(std::count(sessions.begin(), sessions.end(), '\n') - 1, 2);
+}
+
 TEST(TrackerCli, CalibrateReportsAcceptanceAndExclusion) {
   const auto good = run_persuade({"tracker", "calibrate", "sim:?noise_px=6", "--json"});
   ASSERT_EQ(good.exit_status, 0) << good.err;

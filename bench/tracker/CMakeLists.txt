@@ -1,0 +1,2 @@
+add_executable(tracker_bench tracker_bench.cpp)
+target_link_libraries(tracker_bench PRIVATE persuade::tracker persuade_warnings)
