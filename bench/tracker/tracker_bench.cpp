@@ -4,6 +4,8 @@
 //
 //   build/bench/tracker/tracker_bench [--seconds S]
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -70,7 +72,16 @@ void parser_throughput() {
       static_cast<unsigned long long>(checksum), static_cast<unsigned long long>(sum));
 }
 
-void latency(double rate_hz, int count) {
+bool try_fifo(std::thread::native_handle_type thread, int priority) {
+  sched_param param{};
+  param.sched_priority = priority;
+  return pthread_setschedparam(thread, SCHED_FIFO, &param) == 0;
+}
+
+/// realtime: acquisition, writer and consumer threads on SCHED_FIFO (the
+/// consumer then sleeps 50 us between polls instead of spinning, so it never
+/// starves the machine).
+void latency(double rate_hz, int count, bool realtime) {
   const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
   grantpt(master);
   unlockpt(master);
@@ -80,6 +91,7 @@ void latency(double rate_hz, int count) {
   c.path = slave;
   c.rate_hz = rate_hz;
   c.send_start = false;
+  c.realtime_priority = realtime;
   c.format.roles = {WordRole::x, WordRole::y, WordRole::pupil, WordRole::sequence};
   IscanTracker tracker(c, clock);
   tracker.start();
@@ -97,11 +109,16 @@ void latency(double rate_hz, int count) {
       if (::write(master, out.data(), out.size()) != static_cast<ssize_t>(out.size())) std::abort();
     }
   });
+  if (realtime) {
+    try_fifo(writer.native_handle(), 30);
+    try_fifo(pthread_self(), 10);
+  }
   std::vector<double> latencies_us;
   latencies_us.reserve(static_cast<std::size_t>(count));
   std::vector<TrackerSample> buf(256);
   while (static_cast<int>(latencies_us.size()) < count) {
-    const std::size_t n = tracker.pull(buf);  // a consumer polling flat out
+    const std::size_t n = tracker.pull(buf);
+    if (n == 0 && realtime) std::this_thread::sleep_for(std::chrono::microseconds(50));
     const TimeUs now = clock.now_us();
     for (std::size_t i = 0; i < n; ++i) {
       const auto seq = static_cast<std::size_t>(buf[i].gaze.index);
@@ -109,16 +126,24 @@ void latency(double rate_hz, int count) {
     }
   }
   writer.join();
+  const bool got_realtime = tracker.realtime_scheduling();
   tracker.stop();
   ::close(master);
+  if (realtime) {
+    sched_param normal{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  }
   std::sort(latencies_us.begin(), latencies_us.end());
   auto pct = [&](double p) {
     return latencies_us[static_cast<std::size_t>(p * static_cast<double>(latencies_us.size() - 1))];
   };
   std::printf(
-      "latency write->dequeue at %.0f Hz over %d records: p50 %.0f us, p99 %.0f us, "
+      "latency write->dequeue at %.0f Hz over %d records, %s: p50 %.0f us, p99 %.0f us, "
       "max %.0f us (target p99 < 1000 us)\n",
-      rate_hz, count, pct(0.5), pct(0.99), latencies_us.back());
+      rate_hz, count,
+      realtime ? (got_realtime ? "SCHED_FIFO" : "SCHED_FIFO refused, normal scheduling")
+               : "normal scheduling, spinning consumer",
+      pct(0.5), pct(0.99), latencies_us.back());
 }
 
 void cpu_use(double rate_hz, int baud, double seconds) {
@@ -183,8 +208,11 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
   }
   parser_throughput();
-  latency(1000, 5000);
-  latency(60, 300);
+  double load[1] = {0};
+  if (getloadavg(load, 1) == 1) std::printf("load average %.1f\n", load[0]);
+  latency(1000, 5000, false);
+  latency(1000, 5000, true);
+  latency(60, 300, true);
   cpu_use(60, 115200, seconds);
   cpu_use(2000, 921600, seconds);
   return 0;

@@ -362,6 +362,9 @@ EmulatorSummary Emulator::run() {
       m.summary.bytes_dropped = dropped;
     }
   }
+  // Closing the master discards what the reader has not read yet: keep the
+  // pty open a moment so the last records reach the driver.
+  if (m.master >= 0) m.clock.sleep_until_us(m.clock.now_us() + 200'000);
   std::lock_guard lock(m.mutex);
   const std::string path = m.summary.pty_path;
   m.summary = local;

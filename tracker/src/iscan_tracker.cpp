@@ -1,5 +1,8 @@
 #include "persuade/tracker/iscan_tracker.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -64,6 +67,11 @@ void IscanTracker::start() {
   stop_requested_ = false;
   running_ = true;
   thread_ = std::thread([this] { run(); });
+  if (config_.realtime_priority) {
+    sched_param param{};
+    param.sched_priority = 20;
+    realtime_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &param) == 0;
+  }
 }
 
 void IscanTracker::stop() {

@@ -27,6 +27,9 @@ struct IscanConfig {
   int no_data_timeout_ms = 2000;          ///< fail when nothing valid arrives this long after start
   int reconnect_timeout_ms = 10000;       ///< give up reconnecting after this long
   std::size_t queue_capacity = 1u << 15;  ///< samples buffered for the consumer
+  /// Ask for SCHED_FIFO (priority 20) on the acquisition thread; silently
+  /// stays on normal scheduling without the privilege (CAP_SYS_NICE / rtprio).
+  bool realtime_priority = true;
 };
 
 /// Acquisition runs on its own thread: poll/read the port, parse, stamp the
@@ -54,6 +57,8 @@ class IscanTracker final : public Tracker {
   Capabilities capabilities() const override;
   TrackerStats stats() const override;
   const IscanConfig& config() const { return config_; }
+  /// Whether the acquisition thread got real-time scheduling (after start()).
+  bool realtime_scheduling() const { return realtime_.load(std::memory_order_acquire); }
 
  private:
   enum class EventKind : std::uint8_t { hangup, reconnected, stall, usb_left, usb_arrived };
@@ -82,6 +87,7 @@ class IscanTracker final : public Tracker {
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> failed_{false};
   std::atomic<bool> connected_{false};
+  std::atomic<bool> realtime_{false};
   std::mutex failure_mutex_;
   std::string failure_;
   TimeUs period_us_ = 0;
