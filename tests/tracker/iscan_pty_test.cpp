@@ -156,7 +156,11 @@ TEST(IscanPty, HangupIsDetectedReconnectionResumesAndTheGapIsRecorded) {
   EXPECT_GT(cap.samples.size(), after + 100);  // streaming resumed
   bool hangup = false, reconnected = false;
   for (const auto& m : cap.messages) {
-    hangup = hangup || m.text.rfind("tracker_hangup", 0) == 0;
+    if (m.text.rfind("tracker_hangup", 0) == 0) {
+      hangup = true;
+      // Stamped with the newest record before the hang-up (~1 s of device time).
+      EXPECT_NEAR(static_cast<double>(m.device_time_us), 1e6, 50'000);
+    }
     reconnected = reconnected || m.text.rfind("tracker_reconnected", 0) == 0;
   }
   EXPECT_TRUE(hangup);

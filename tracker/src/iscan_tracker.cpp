@@ -103,7 +103,7 @@ void IscanTracker::fail(std::string message) {
 }
 
 void IscanTracker::push_event(EventKind kind, TimeUs host_us, TimeUs value_us) {
-  events_.try_push(Event{kind, host_us, 0, value_us});
+  events_.try_push(Event{kind, host_us, last_device_us_.load(std::memory_order_relaxed), value_us});
 }
 
 bool IscanTracker::reconnect(TimeUs now) {
@@ -269,6 +269,8 @@ void IscanTracker::run() {
         if (!samples_.try_push(staged[i])) add(stats_->queue_overflows, 1);
       }
       add(stats_->records, static_cast<std::int64_t>(staged_count));
+      last_device_us_.store(staged[staged_count - 1].gaze.device_time_us,
+                            std::memory_order_relaxed);
     }
     const auto& c = parser.counters();
     add(stats_->garbage_bytes, c.garbage_bytes - published_garbage);

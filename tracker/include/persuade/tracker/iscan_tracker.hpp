@@ -88,6 +88,7 @@ class IscanTracker final : public Tracker {
   std::atomic<bool> failed_{false};
   std::atomic<bool> connected_{false};
   std::atomic<bool> realtime_{false};
+  std::atomic<TimeUs> last_device_us_{0};  // device time of the newest record, for events
   std::mutex failure_mutex_;
   std::string failure_;
   TimeUs period_us_ = 0;

@@ -81,8 +81,9 @@ class Tracker {
   /// timeout, reconnection given up); samples before the failure are
   /// returned by earlier calls.
   virtual std::size_t pull(std::span<TrackerSample> out) = 0;
-  /// Events since the last call ("hangup", "reconnected gap_ms=...", ...),
-  /// timestamped on both clocks.
+  /// Events since the last call ("tracker_hangup PATH", "tracker_reconnected
+  /// PATH", "tracker_stall no_data_ms=N", ...): host time when it happened,
+  /// device time of the newest record received before it.
   virtual std::vector<Message> pull_messages() = 0;
   /// Sends one command byte to the device (see IscanCommands). Throws
   /// RunError when not started or the device is gone.
