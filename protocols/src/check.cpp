@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "persuade/core/error.hpp"
+#include "persuade/filter/normals.hpp"
 #include "persuade/filter/roi.hpp"
 #include "persuade/filter/saliency.hpp"
 #include "persuade/protocols/mesh_source.hpp"
@@ -13,13 +14,10 @@ namespace persuade::protocols {
 namespace {
 
 std::vector<double> barycentric_areas(const filter::Mesh& mesh) {
+  const Eigen::VectorXd faces = filter::face_areas(mesh.V, mesh.F);
   std::vector<double> area(static_cast<std::size_t>(mesh.vertex_count()), 0.0);
   for (Eigen::Index f = 0; f < mesh.face_count(); ++f) {
-    const auto a = mesh.V.row(mesh.F(f, 0));
-    const auto b = mesh.V.row(mesh.F(f, 1));
-    const auto c = mesh.V.row(mesh.F(f, 2));
-    const double face = 0.5 * (b - a).cross(c - a).norm();
-    for (int k = 0; k < 3; ++k) area[static_cast<std::size_t>(mesh.F(f, k))] += face / 3.0;
+    for (int k = 0; k < 3; ++k) area[static_cast<std::size_t>(mesh.F(f, k))] += faces[f] / 3.0;
   }
   return area;
 }
