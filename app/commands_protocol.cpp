@@ -6,8 +6,8 @@
 #include "commands.hpp"
 #include "persuade/protocols/check.hpp"
 #include "persuade/protocols/orders.hpp"
-#include "persuade/protocols/stimuli.hpp"
 #include "persuade/protocols/protocol.hpp"
+#include "persuade/protocols/stimuli.hpp"
 
 namespace persuade::app {
 namespace {
@@ -63,38 +63,50 @@ void register_check(CLI::App& group) {
   };
   auto opts = std::make_shared<Options>();
   auto* cmd = group.add_subcommand(
-      "check", "Validate a protocol and compare the regions of each image set (shape, size, saliency)");
+      "check",
+      "Validate a protocol and compare the regions of each image set (shape, size, saliency)");
   cmd->add_option("FILE", opts->file, "Protocol file (TOML)")->required();
-  cmd->add_option("--tolerance", opts->tolerance, "Warn when two regions differ by more than this fraction")
+  cmd->add_option("--tolerance", opts->tolerance,
+                  "Warn when two regions differ by more than this fraction")
       ->capture_default_str();
-  cmd->add_option("--backend", opts->backend, "GL backend: egl (no display) or glfw")->capture_default_str();
+  cmd->add_option("--backend", opts->backend, "GL backend: egl (no display) or glfw")
+      ->capture_default_str();
   cmd->add_flag("--json", opts->json, "Print one JSON object on stdout");
   cmd->callback([opts] {
     const auto protocol = protocols::load_protocol(opts->file);
     auto progress = make_terminal_progress(opts->json);
-    const auto report = protocols::check_protocol(protocol, opts->tolerance, opts->backend, progress.get());
+    const auto report =
+        protocols::check_protocol(protocol, opts->tolerance, opts->backend, progress.get());
     if (opts->json) {
       nlohmann::json regions = nlohmann::json::array();
       for (const auto& r : report.regions) {
-        regions.push_back({{"image_set", r.image_set}, {"region", r.region}, {"vertices", r.vertices},
-                           {"surface_area", r.surface_area}, {"pixel_area", r.pixel_area},
-                           {"aspect", r.aspect}, {"mean_saliency", r.mean_saliency}});
+        regions.push_back({{"image_set", r.image_set},
+                           {"region", r.region},
+                           {"vertices", r.vertices},
+                           {"surface_area", r.surface_area},
+                           {"pixel_area", r.pixel_area},
+                           {"aspect", r.aspect},
+                           {"mean_saliency", r.mean_saliency}});
       }
-      print_json({{"file", opts->file}, {"valid", true}, {"tolerance", report.tolerance},
-                  {"regions", regions}, {"warnings", report.warnings}});
+      print_json({{"file", opts->file},
+                  {"valid", true},
+                  {"tolerance", report.tolerance},
+                  {"regions", regions},
+                  {"warnings", report.warnings}});
       return;
     }
-    std::printf("%s: valid (%zu image sets, %zu fillers)\n", opts->file.c_str(), protocol.image_sets.size(),
-                protocol.fillers.size());
-    std::printf("%-12s %-10s %9s %14s %11s %7s %14s\n", "image set", "region", "vertices", "surface area",
-                "pixel area", "aspect", "mean saliency");
+    std::printf("%s: valid (%zu image sets, %zu fillers)\n", opts->file.c_str(),
+                protocol.image_sets.size(), protocol.fillers.size());
+    std::printf("%-12s %-10s %9s %14s %11s %7s %14s\n", "image set", "region", "vertices",
+                "surface area", "pixel area", "aspect", "mean saliency");
     for (const auto& r : report.regions) {
-      std::printf("%-12s %-10s %9lld %14.6g %11lld %7.3f %14.6g\n", r.image_set.c_str(), r.region.c_str(),
-                  static_cast<long long>(r.vertices), r.surface_area, static_cast<long long>(r.pixel_area),
-                  r.aspect, r.mean_saliency);
+      std::printf("%-12s %-10s %9lld %14.6g %11lld %7.3f %14.6g\n", r.image_set.c_str(),
+                  r.region.c_str(), static_cast<long long>(r.vertices), r.surface_area,
+                  static_cast<long long>(r.pixel_area), r.aspect, r.mean_saliency);
     }
     for (const auto& w : report.warnings) std::printf("warning: %s\n", w.c_str());
-    if (report.warnings.empty()) std::printf("regions agree within %.0f %%\n", 100 * report.tolerance);
+    if (report.warnings.empty())
+      std::printf("regions agree within %.0f %%\n", 100 * report.tolerance);
   });
 }
 
@@ -110,8 +122,10 @@ void register_build(CLI::App& group) {
   auto* cmd = group.add_subcommand(
       "build", "Filter and render every image of a protocol into its stimulus folder (cached)");
   cmd->add_option("FILE", opts->file, "Protocol file (TOML)")->required();
-  cmd->add_option("-o,--output", opts->directory, "Stimulus folder (default: the protocol's [stimuli].directory)");
-  cmd->add_option("--backend", opts->backend, "GL backend: egl (no display) or glfw")->capture_default_str();
+  cmd->add_option("-o,--output", opts->directory,
+                  "Stimulus folder (default: the protocol's [stimuli].directory)");
+  cmd->add_option("--backend", opts->backend, "GL backend: egl (no display) or glfw")
+      ->capture_default_str();
   cmd->add_flag("--force", opts->force, "Rebuild every image even when the cache is valid");
   cmd->add_flag("--json", opts->json, "Print one JSON object on stdout");
   cmd->callback([opts] {
@@ -125,8 +139,11 @@ void register_build(CLI::App& group) {
     protocols::BuildReport report;
     const auto manifest = protocols::build_stimuli(protocol, options, &report);
     if (opts->json) {
-      print_json({{"directory", manifest.directory.string()}, {"images", manifest.images.size()},
-                  {"rebuilt", report.rebuilt}, {"reused", report.reused}, {"seconds", report.seconds}});
+      print_json({{"directory", manifest.directory.string()},
+                  {"images", manifest.images.size()},
+                  {"rebuilt", report.rebuilt},
+                  {"reused", report.reused},
+                  {"seconds", report.seconds}});
       return;
     }
     std::printf("%s: %zu images (%d rebuilt, %d reused) in %.1f s\n", manifest.directory.c_str(),
@@ -137,7 +154,8 @@ void register_build(CLI::App& group) {
 }  // namespace
 
 void register_protocol_commands(CLI::App& root) {
-  auto* group = root.add_subcommand("protocol", "Study protocols: check, build stimuli, trial orders");
+  auto* group =
+      root.add_subcommand("protocol", "Study protocols: check, build stimuli, trial orders");
   group->require_subcommand(1);
   register_check(*group);
   register_build(*group);

@@ -5,8 +5,8 @@
 #include <iostream>
 
 #include "cli_support.hpp"
-#include "persuade/core/error.hpp"
 #include "commands.hpp"
+#include "persuade/core/error.hpp"
 #include "persuade/protocols/protocol.hpp"
 #include "persuade/protocols/session.hpp"
 
@@ -24,7 +24,8 @@ class StatusLine final : public protocols::SessionObserver {
   void on_status(const protocols::SessionStatus& s) override {
     if (quiet_) return;
     char line[256];
-    std::snprintf(line, sizeof line, "%s | %s %d/%d | %.1f Hz | dropped %lld | lost %.1f %% | validation %s",
+    std::snprintf(line, sizeof line,
+                  "%s | %s %d/%d | %.1f Hz | dropped %lld | lost %.1f %% | validation %s",
                   s.subject.c_str(), s.phase.c_str(), s.trial, s.trials, s.tracker_rate_hz,
                   static_cast<long long>(s.dropped_records), s.track_loss_pct,
                   s.last_validation.empty() ? "-" : s.last_validation.c_str());
@@ -62,20 +63,24 @@ void register_run_command(CLI::App& root) {
     std::uint64_t virtual_seed = 1;
   };
   auto opts = std::make_shared<Options>();
-  auto* cmd = root.add_subcommand("run", "Run one subject's session: calibration, validation, trials, into the store");
-  cmd->add_option("PROTOCOL", opts->protocol, "Protocol file (TOML); its stimuli must be built")->required();
+  auto* cmd = root.add_subcommand(
+      "run", "Run one subject's session: calibration, validation, trials, into the store");
+  cmd->add_option("PROTOCOL", opts->protocol, "Protocol file (TOML); its stimuli must be built")
+      ->required();
   cmd->add_option("--subject", opts->session.subject, "Pseudonymous subject code")->required();
   cmd->add_option("--tracker", opts->session.tracker_uri, "Tracker URI (default: the protocol's)");
   cmd->add_option("--store", opts->store, "Recording store (default: the protocol's)");
   cmd->add_option("--stimuli", opts->stimuli, "Stimulus folder (default: the protocol's)");
-  cmd->add_flag("--resume", opts->session.resume, "Continue a killed session at the first unfinished trial");
+  cmd->add_flag("--resume", opts->session.resume,
+                "Continue a killed session at the first unfinished trial");
   cmd->add_flag("--windowed", opts->windowed, "A window at (0,0) instead of full screen");
   cmd->add_option("--frames-log", opts->frames_log, "Write one line per presented frame (TSV)");
   cmd->add_flag("--virtual-subject", opts->virtual_subject,
                 "Let a simulated subject look and click (with the sim: tracker), for rehearsals");
   cmd->add_flag("--fast", opts->fast,
                 "With --virtual-subject: run on device time as fast as the machine allows");
-  cmd->add_option("--virtual-seed", opts->virtual_seed, "Seed of the simulated subject")->capture_default_str();
+  cmd->add_option("--virtual-seed", opts->virtual_seed, "Seed of the simulated subject")
+      ->capture_default_str();
   cmd->add_flag("--json", opts->json, "Print one JSON object with the outcome on stdout");
   cmd->callback([opts] {
     const auto protocol = protocols::load_protocol(opts->protocol);
@@ -93,21 +98,28 @@ void register_run_command(CLI::App& root) {
     if (opts->fast) s.clock = &fast_clock;
     std::unique_ptr<protocols::VirtualSubject> subject;
     if (opts->virtual_subject) {
-      subject = protocols::make_steered_subject(protocol.display.width_px, protocol.display.height_px,
-                                                opts->virtual_seed);
+      subject = protocols::make_steered_subject(protocol.display.width_px,
+                                                protocol.display.height_px, opts->virtual_seed);
       s.virtual_subject = subject.get();
     }
     const auto out = protocols::run_session(protocol, s);
     if (opts->json) {
-      print_json({{"subject", out.subject}, {"order_slot", out.order_slot}, {"session_id", out.session_id},
-                  {"first_position", out.first_position}, {"trials_completed", out.trials_completed},
-                  {"excluded", out.excluded}, {"exclusion_reason", out.exclusion_reason},
-                  {"aborted", out.aborted}, {"recalibrations", out.recalibrations},
-                  {"drift_failures", out.drift_failures}, {"samples", out.samples}});
+      print_json({{"subject", out.subject},
+                  {"order_slot", out.order_slot},
+                  {"session_id", out.session_id},
+                  {"first_position", out.first_position},
+                  {"trials_completed", out.trials_completed},
+                  {"excluded", out.excluded},
+                  {"exclusion_reason", out.exclusion_reason},
+                  {"aborted", out.aborted},
+                  {"recalibrations", out.recalibrations},
+                  {"drift_failures", out.drift_failures},
+                  {"samples", out.samples}});
     } else {
-      std::printf("%s: %d trials completed from position %d (order slot %d)%s\n", out.subject.c_str(),
-                  out.trials_completed, out.first_position, out.order_slot + 1,
-                  out.excluded ? (", excluded: " + out.exclusion_reason).c_str() : (out.aborted ? ", aborted" : ""));
+      std::printf("%s: %d trials completed from position %d (order slot %d)%s\n",
+                  out.subject.c_str(), out.trials_completed, out.first_position, out.order_slot + 1,
+                  out.excluded ? (", excluded: " + out.exclusion_reason).c_str()
+                               : (out.aborted ? ", aborted" : ""));
     }
     if (out.aborted) throw ExitRequest{1};
   });

@@ -53,8 +53,9 @@ void compare(const std::string& set, const std::string& what, const RegionMeasur
   const double difference = std::fabs(va - vb) / larger;
   if (difference <= tolerance) return;
   char line[256];
-  std::snprintf(line, sizeof line, "%s: %s differs by %.0f %% (%s %.6g, %s %.6g; tolerance %.0f %%)",
-                set.c_str(), what.c_str(), 100 * difference, a.region.c_str(), va, b.region.c_str(), vb,
+  std::snprintf(line, sizeof line,
+                "%s: %s differs by %.0f %% (%s %.6g, %s %.6g; tolerance %.0f %%)", set.c_str(),
+                what.c_str(), 100 * difference, a.region.c_str(), va, b.region.c_str(), vb,
                 100 * tolerance);
   warnings.emplace_back(line);
 }
@@ -116,7 +117,8 @@ CheckReport check_protocol(const Protocol& p, double tolerance, const std::strin
       for (std::size_t j = i + 1; j < measured.size(); ++j) {
         const auto& a = measured[i];
         const auto& b = measured[j];
-        compare(set.name, "surface_area", a, b, a.surface_area, b.surface_area, tolerance, report.warnings);
+        compare(set.name, "surface_area", a, b, a.surface_area, b.surface_area, tolerance,
+                report.warnings);
         compare(set.name, "pixel_area", a, b, double(a.pixel_area), double(b.pixel_area), tolerance,
                 report.warnings);
         compare(set.name, "aspect", a, b, a.aspect, b.aspect, tolerance, report.warnings);

@@ -32,7 +32,8 @@ class SteeredSubject final : public VirtualSubject {
   SteeredSubject(int width, int height, std::uint64_t seed, double click_after_ms)
       : width_(width),
         height_(height),
-        eye_(std::make_shared<tracker::SteerableGaze>(tracker::ScreenPoint{width / 2.0, height / 2.0})),
+        eye_(std::make_shared<tracker::SteerableGaze>(
+            tracker::ScreenPoint{width / 2.0, height / 2.0})),
         rng_(seed),
         click_after_us_(static_cast<TimeUs>(click_after_ms * 1000)) {}
 
@@ -115,11 +116,20 @@ class Runner final : public stimulus::PresenterSink {
     m.device_time_us = device;
     m.host_time_us = e.time_us;
     if (store_ && session_id_) store_->record_message(session_id_, m, trial_id_);
-    switch (e.kind) {
-      case stimulus::PresenterEventKind::stimulus_onset: onset_device_ = device; break;
-      case stimulus::PresenterEventKind::stimulus_offset: offset_device_ = device; break;
-      case stimulus::PresenterEventKind::aborted: aborted_ = true; break;
-      default: break;
+    if (e.kind == stimulus::PresenterEventKind::aborted) aborted_ = true;
+  }
+
+  // The building-block screens (show_image, show_blank) report no onset
+  // events of their own: the first flip showing the new screen is the onset.
+  void on_frame(const stimulus::FrameRecord& f) override {
+    if (awaiting_ == stimulus::Screen::stimulus && f.screen == stimulus::Screen::stimulus) {
+      onset_device_ = to_device(f.flip_us);
+      awaiting_ = stimulus::Screen::target;  // nothing awaited
+      frame_message("stimulus_onset", f);
+    } else if (awaiting_ == stimulus::Screen::blank && f.screen == stimulus::Screen::blank) {
+      offset_device_ = to_device(f.flip_us);
+      awaiting_ = stimulus::Screen::target;
+      frame_message("stimulus_offset", f);
     }
   }
 
@@ -143,6 +153,16 @@ class Runner final : public stimulus::PresenterSink {
   bool drift_check(int position);
   void run_trial(const Trial& t);
   void message(const std::string& text);
+  void frame_message(const std::string& what, const stimulus::FrameRecord& f) {
+    Message m;
+    m.device_time_us = to_device(f.flip_us);
+    m.host_time_us = f.flip_us;
+    m.text = what + " position=" + std::to_string(current_position_) +
+             " frame=" + std::to_string(f.frame);
+    store_->record_message(session_id_, m, trial_id_);
+  }
+  stimulus::Screen awaiting_ = stimulus::Screen::target;  // target = nothing awaited
+  int current_position_ = 0;
 
   const Protocol& p_;
   const SessionOptions& o_;
@@ -173,9 +193,10 @@ void Runner::open_store() {
   const fs::path stimuli = o_.stimuli.empty() ? p_.resolve(p_.stimulus_dir) : o_.stimuli;
   manifest_ = read_manifest(stimuli);
   if (manifest_.protocol_sha256 != p_.sha256) {
-    throw InputError(SourceLocation{(stimuli / "manifest.json").string(), {}, {}},
-                     "stimuli were built from another version of the protocol: run 'persuade protocol build " +
-                         p_.file.string() + "'");
+    throw InputError(
+        SourceLocation{(stimuli / "manifest.json").string(), {}, {}},
+        "stimuli were built from another version of the protocol: run 'persuade protocol build " +
+            p_.file.string() + "'");
   }
   if (const auto stale = stale_files(manifest_); !stale.empty()) {
     throw InputError(SourceLocation{(stimuli / "manifest.json").string(), {}, {}},
@@ -190,8 +211,9 @@ void Runner::assign_subject() {
   const store::StoreReader reader(store_->path());
   const auto existing = reader.subject(o_.subject);
   if (!o_.resume && existing) {
-    throw InputError(SourceLocation{store_->path().string(), {}, {}},
-                     "subject '" + o_.subject + "' already exists (use --resume to continue their session)");
+    throw InputError(
+        SourceLocation{store_->path().string(), {}, {}},
+        "subject '" + o_.subject + "' already exists (use --resume to continue their session)");
   }
   if (o_.resume && !existing) {
     throw InputError(SourceLocation{store_->path().string(), {}, {}},
@@ -267,7 +289,8 @@ void Runner::pump() {
       recent_.push_back(s.gaze);
       ++out_.samples;
     }
-    while (!recent_.empty() && recent_.front().device_time_us < last_device_ - 200'000) recent_.pop_front();
+    while (!recent_.empty() && recent_.front().device_time_us < last_device_ - 200'000)
+      recent_.pop_front();
     if (calibration_) calibration_->add_samples(got);
     if (n < buffer_.size()) break;
   }
@@ -280,8 +303,8 @@ void Runner::frame(bool* clicked) {
   pump();
   if (presenter_->aborted() || aborted_) throw StoppedBySubject{};
   if (clicked) {
-    *clicked = click.has_value() ||
-               (o_.virtual_subject && o_.virtual_subject->clicks_at(device_now()));
+    *clicked =
+        click.has_value() || (o_.virtual_subject && o_.virtual_subject->clicks_at(device_now()));
   }
 }
 
@@ -294,9 +317,11 @@ void Runner::status(const std::string& phase, int trial) {
   s.trials = static_cast<int>(order_.trials.size());
   const auto stats = tracker_->stats();
   const double span_s = (last_device_ - first_device_) / 1e6;
-  s.tracker_rate_hz = span_s > 0 ? (out_.samples - 1) / span_s : 0;
+  s.tracker_rate_hz =
+      out_.samples > 1 && span_s > 0 ? static_cast<double>(out_.samples - 1) / span_s : 0;
   s.dropped_records = stats.suspected_drops + stats.sequence_missing + stats.queue_overflows;
-  s.track_loss_pct = out_.samples ? 100.0 * static_cast<double>(lost_) / static_cast<double>(out_.samples) : 0;
+  s.track_loss_pct =
+      out_.samples ? 100.0 * static_cast<double>(lost_) / static_cast<double>(out_.samples) : 0;
   s.last_validation = last_validation_;
   o_.observer->on_status(s);
 }
@@ -309,8 +334,8 @@ void Runner::message(const std::string& text) {
   store_->record_message(session_id_, m, trial_id_);
 }
 
-store::CalibrationRecord calibration_record(const tracker::CalibrationResult& r, std::int64_t session,
-                                            TimeUs when) {
+store::CalibrationRecord calibration_record(const tracker::CalibrationResult& r,
+                                            std::int64_t session, TimeUs when) {
   store::CalibrationRecord c;
   c.session_id = session;
   c.device_time_us = when;
@@ -373,7 +398,8 @@ bool Runner::calibrate() {
   tracker::CalibrationConfig cfg;
   cfg.display = p_.display;
   cfg.validation_count = p_.calibration.validation_points;
-  cfg.validation_seed = p_.ordering.seed * 1000003ULL + static_cast<std::uint64_t>(out_.order_slot) +
+  cfg.validation_seed = p_.ordering.seed * 1000003ULL +
+                        static_cast<std::uint64_t>(out_.order_slot) +
                         static_cast<std::uint64_t>(out_.recalibrations) * 7919ULL;
   cfg.accept_px = p_.calibration.max_error_px;
   cfg.rate_hz = tracker_->capabilities().nominal_rate_hz;
@@ -393,7 +419,8 @@ bool Runner::calibrate() {
     if (st.target_serial != shown) {
       shown = st.target_serial;
       presenter_->show_target(st.target.x_px, st.target.y_px);
-      if (o_.virtual_subject) o_.virtual_subject->on_target({st.target.x_px, st.target.y_px}, device_now());
+      if (o_.virtual_subject)
+        o_.virtual_subject->on_target({st.target.x_px, st.target.y_px}, device_now());
       status("calibration", 0);
     }
     bool clicked = false;
@@ -407,8 +434,9 @@ bool Runner::calibrate() {
   const std::int64_t cal_id = store_->add_calibration(calibration_record(result, session_id_, now));
   store_->add_validation(validation_record(result, session_id_, cal_id, now, cfg.accept_px));
   char line[160];
-  std::snprintf(line, sizeof line, "%s: mean %.1f px, max %.1f px", result.accepted ? "passed" : "failed",
-                result.mean_accuracy_px, result.max_accuracy_px);
+  std::snprintf(line, sizeof line, "%s: mean %.1f px, max %.1f px",
+                result.accepted ? "passed" : "failed", result.mean_accuracy_px,
+                result.max_accuracy_px);
   last_validation_ = line;
   message(std::string("validation ") + line);
   if (!result.accepted) {
@@ -435,7 +463,9 @@ bool Runner::drift_check(int position) {
     bool clicked = false;
     while (!clicked) {
       frame(&clicked);
-      if (clicked && device_now() - shown_at < static_cast<TimeUs>(p_.timing.fixation_min_ms * 1000)) clicked = false;
+      if (clicked &&
+          device_now() - shown_at < static_cast<TimeUs>(p_.timing.fixation_min_ms * 1000))
+        clicked = false;
     }
     // Gaze over the last 100 ms before the click.
     double sx = 0, sy = 0;
@@ -449,14 +479,16 @@ bool Runner::drift_check(int position) {
     const double distance = n ? std::hypot(sx / n - cx, sy / n - cy) : INFINITY;
     if (distance <= p_.timing.drift_tolerance_px) {
       char line[96];
-      std::snprintf(line, sizeof line, "drift_check_passed position=%d distance_px=%.1f", position, distance);
+      std::snprintf(line, sizeof line, "drift_check_passed position=%d distance_px=%.1f", position,
+                    distance);
       message(line);
       return true;
     }
     ++failures;
     ++out_.drift_failures;
     char line[96];
-    std::snprintf(line, sizeof line, "drift_check_failed position=%d distance_px=%.1f", position, distance);
+    std::snprintf(line, sizeof line, "drift_check_failed position=%d distance_px=%.1f", position,
+                  distance);
     message(line);
     if (failures >= p_.timing.drift_failures_before_recalibration) {
       ++out_.recalibrations;
@@ -471,8 +503,9 @@ bool Runner::drift_check(int position) {
 void Runner::run_trial(const Trial& t) {
   const StimulusImage* img = manifest_.find(t.image.key());
   if (!img) {
-    throw InputError(SourceLocation{(manifest_.directory / "manifest.json").string(), {}, {}},
-                     "no stimulus for image '" + t.image.key() + "': run 'persuade protocol build'");
+    throw InputError(
+        SourceLocation{(manifest_.directory / "manifest.json").string(), {}, {}},
+        "no stimulus for image '" + t.image.key() + "': run 'persuade protocol build'");
   }
   const auto picture = stimulus::read_png(manifest_.path_of(img->file), 3);
   store::TrialRecord rec;
@@ -493,14 +526,18 @@ void Runner::run_trial(const Trial& t) {
       rec.roi_mask_sha256 = mask->second.sha256;
     }
   }
-  rec.placement = {(p_.display.width_px - picture.width) / 2.0, (p_.display.height_px - picture.height) / 2.0,
+  rec.placement = {(p_.display.width_px - picture.width) / 2.0,
+                   (p_.display.height_px - picture.height) / 2.0,
                    static_cast<double>(picture.width), static_cast<double>(picture.height)};
   // The record exists before the stimulus appears, so an attempt killed
   // mid-trial is kept (incomplete); its onset is filled in on completion.
   rec.onset_device_us = device_now();
+  rec.attempt = 0;  // the next free attempt number of this position
   trial_id_ = store_->begin_trial(rec);
   onset_device_ = offset_device_ = 0;
+  current_position_ = t.position;
   const int dropped_before = presenter_->total_dropped_frames();
+  awaiting_ = stimulus::Screen::stimulus;
   presenter_->show_image(picture);
   status("trial", t.position);
   bool announced = false;
@@ -511,16 +548,20 @@ void Runner::run_trial(const Trial& t) {
       announced = true;
       onset = onset_device_;
       if (o_.virtual_subject) {
-        o_.virtual_subject->on_stimulus(manifest_.path_of(img->file), {rec.placement.x_px, rec.placement.y_px}, onset);
+        o_.virtual_subject->on_stimulus(manifest_.path_of(img->file),
+                                        {rec.placement.x_px, rec.placement.y_px}, onset);
       }
       if (o_.abort_after_onset_of == t.position) throw StoppedBySubject{};
     }
-    if (announced && device_now() - onset >= static_cast<TimeUs>(p_.timing.stimulus_ms * 1000)) break;
+    if (announced && device_now() - onset >= static_cast<TimeUs>(p_.timing.stimulus_ms * 1000))
+      break;
   }
+  awaiting_ = stimulus::Screen::blank;
   presenter_->show_blank();
   if (o_.virtual_subject) o_.virtual_subject->on_blank(device_now());
   const TimeUs blank_start = device_now();
-  while (offset_device_ == 0 || device_now() - blank_start < static_cast<TimeUs>(p_.timing.blank_ms * 1000)) {
+  while (offset_device_ == 0 ||
+         device_now() - blank_start < static_cast<TimeUs>(p_.timing.blank_ms * 1000)) {
     frame(nullptr);
   }
   store_->finish_trial(*trial_id_, offset_device_, store::TrialStatus::complete,
@@ -563,8 +604,8 @@ SessionOutcome Runner::run() {
 
 }  // namespace
 
-std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px, std::uint64_t seed,
-                                                     double click_after_ms) {
+std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px,
+                                                     std::uint64_t seed, double click_after_ms) {
   return std::make_unique<SteeredSubject>(width_px, height_px, seed, click_after_ms);
 }
 

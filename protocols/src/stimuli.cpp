@@ -41,7 +41,8 @@ std::string image_params(const Protocol& p, const ImageId& id, const std::string
      << "style=" << style << '\n'
      << "background=" << kBackgroundGray << '\n';
   if (set) {
-    for (const auto& r : set->regions) os << "region." << r.name << '=' << r.roi.to_string() << '\n';
+    for (const auto& r : set->regions)
+      os << "region." << r.name << '=' << r.roi.to_string() << '\n';
     if (id.method != Method::original) {
       os << "method=" << to_string(id.method) << '\n'
          << "filtered_region=" << id.region << '\n'
@@ -60,7 +61,8 @@ bool files_intact(const StimulusManifest& m, const StimulusImage& img) {
     return false;
   }
   for (const auto& [region, mask] : img.masks) {
-    if (!fs::exists(m.path_of(mask.file), ec) || sha256_file_hex(m.path_of(mask.file)) != mask.sha256) {
+    if (!fs::exists(m.path_of(mask.file), ec) ||
+        sha256_file_hex(m.path_of(mask.file)) != mask.sha256) {
       return false;
     }
   }
@@ -93,11 +95,10 @@ CameraSpec camera_with_planes(const CameraSpec& camera, const filter::Mesh& mesh
 
 // Renders `mesh` once per region (each pass yields that region's mask) and
 // writes the colour image and every mask.
-StimulusImage render_and_write(stimulus::Renderer& renderer, const filter::Mesh& mesh,
-                               const stimulus::RenderOptions& options,
-                               const std::vector<std::pair<std::string, filter::RoiSelection>>& regions,
-                               const ImageId& id, const StimulusManifest& manifest,
-                               const std::string& set_label) {
+StimulusImage render_and_write(
+    stimulus::Renderer& renderer, const filter::Mesh& mesh, const stimulus::RenderOptions& options,
+    const std::vector<std::pair<std::string, filter::RoiSelection>>& regions, const ImageId& id,
+    const StimulusManifest& manifest, const std::string& set_label) {
   StimulusImage img;
   img.id = id;
   const std::string stem = file_stem(id);
@@ -155,7 +156,8 @@ SetContext prepare_set(const Protocol& p, const ImageSet& set) {
 
 filter::PersuasionOptions filter_options(const ImageSet& set, Method method) {
   filter::PersuasionOptions o;
-  o.method = method == Method::gaussian ? filter::FilterMethod::gaussian : filter::FilterMethod::persuasion;
+  o.method = method == Method::gaussian ? filter::FilterMethod::gaussian
+                                        : filter::FilterMethod::persuasion;
   o.lambda.lambda_plus = set.lambda_plus;
   o.lambda.lambda_minus = set.lambda_minus;
   o.iterations = set.iterations;
@@ -165,7 +167,8 @@ filter::PersuasionOptions filter_options(const ImageSet& set, Method method) {
 
 json image_json(const StimulusImage& img) {
   json masks = json::object();
-  for (const auto& [name, m] : img.masks) masks[name] = {{"file", m.file}, {"sha256", m.sha256}, {"pixels", m.pixels}};
+  for (const auto& [name, m] : img.masks)
+    masks[name] = {{"file", m.file}, {"sha256", m.sha256}, {"pixels", m.pixels}};
   return {{"key", img.id.key()},
           {"image_set", img.id.image_set},
           {"method", img.id.is_filler() ? "" : std::string(to_string(img.id.method))},
@@ -186,9 +189,11 @@ json image_json(const StimulusImage& img) {
 void write_manifest(const StimulusManifest& m) {
   json images = json::array();
   for (const auto& img : m.images) images.push_back(image_json(img));
-  const json doc = {{"program_version", m.program_version},
-                    {"protocol", {{"name", m.protocol_name}, {"version", m.protocol_version}, {"sha256", m.protocol_sha256}}},
-                    {"images", images}};
+  const json doc = {
+      {"program_version", m.program_version},
+      {"protocol",
+       {{"name", m.protocol_name}, {"version", m.protocol_version}, {"sha256", m.protocol_sha256}}},
+      {"images", images}};
   write_file_atomically(m.directory / "manifest.json", doc.dump(2) + "\n");
 }
 
@@ -234,7 +239,8 @@ StimulusManifest read_manifest(const fs::path& directory) {
       m.images.push_back(std::move(img));
     }
   } catch (const json::exception& e) {
-    throw InputError(SourceLocation{file.string(), {}, {}}, std::string("malformed manifest: ") + e.what());
+    throw InputError(SourceLocation{file.string(), {}, {}},
+                     std::string("malformed manifest: ") + e.what());
   }
   return m;
 }
@@ -247,7 +253,8 @@ std::vector<std::string> stale_files(const StimulusManifest& manifest) {
   return stale;
 }
 
-StimulusManifest build_stimuli(const Protocol& p, const BuildOptions& options, BuildReport* report) {
+StimulusManifest build_stimuli(const Protocol& p, const BuildOptions& options,
+                               BuildReport* report) {
   const auto started = std::chrono::steady_clock::now();
   NullProgress silent;
   Progress& progress = options.progress ? *options.progress : silent;
@@ -259,7 +266,8 @@ StimulusManifest build_stimuli(const Protocol& p, const BuildOptions& options, B
   m.protocol_sha256 = p.sha256;
   std::error_code ec;
   fs::create_directories(m.directory, ec);
-  if (ec) throw RunError(SourceLocation{m.directory.string(), {}, {}}, "cannot create: " + ec.message());
+  if (ec)
+    throw RunError(SourceLocation{m.directory.string(), {}, {}}, "cannot create: " + ec.message());
 
   std::optional<StimulusManifest> old;
   if (!options.force && fs::exists(m.directory / "manifest.json")) {
@@ -272,7 +280,9 @@ StimulusManifest build_stimuli(const Protocol& p, const BuildOptions& options, B
   BuildReport local;
   std::unique_ptr<stimulus::Renderer> renderer;
   const auto get_renderer = [&]() -> stimulus::Renderer& {
-    if (!renderer) renderer = std::make_unique<stimulus::Renderer>(stimulus::parse_gl_backend(options.gl_backend));
+    if (!renderer)
+      renderer =
+          std::make_unique<stimulus::Renderer>(stimulus::parse_gl_backend(options.gl_backend));
     return *renderer;
   };
   const auto images = protocol_images(p);
@@ -308,12 +318,14 @@ StimulusManifest build_stimuli(const Protocol& p, const BuildOptions& options, B
         const auto t0 = std::chrono::steady_clock::now();
         auto result = filter::persuade_mesh(ctx->mesh, {set.regions[k].roi}, roi_options,
                                             filter_options(set, id.method), {set.regions[k].name});
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         shown.V = std::move(result.V);
         img = render_and_write(get_renderer(), shown, ro, ctx->regions, id, m, set.name);
         img.vertices_involved = static_cast<std::int64_t>(result.involved.size());
         img.filter_seconds = seconds;
-        img.degenerate_triangles = result.iterations.empty() ? 0 : result.iterations.back().degenerate_triangles;
+        img.degenerate_triangles =
+            result.iterations.empty() ? 0 : result.iterations.back().degenerate_triangles;
       } else {
         img = render_and_write(get_renderer(), shown, ro, ctx->regions, id, m, set.name);
       }
@@ -328,8 +340,8 @@ StimulusManifest build_stimuli(const Protocol& p, const BuildOptions& options, B
   for (const auto& filler : p.fillers) {
     ImageId id{"", Method::original, "", filler.name};
     std::string identity = filler.mesh ? mesh_identity(p, *filler.mesh)
-                                       : "image:" + p.resolve(filler.image).string() + "#sha256=" +
-                                             sha256_file_hex(p.resolve(filler.image));
+                                       : "image:" + p.resolve(filler.image).string() +
+                                             "#sha256=" + sha256_file_hex(p.resolve(filler.image));
     const std::string params = image_params(p, id, identity, filler.camera, filler.style, nullptr);
     const std::string hash = sha256_hex(params);
     if (const StimulusImage* cached = old ? reusable(&*old, id.key(), hash) : nullptr) {

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "../stimulus/x_display.hpp"
+#include "persuade/core/error.hpp"
 #include "persuade/core/store/store_reader.hpp"
 #include "persuade/filter/mesh_io.hpp"
 #include "persuade/filter/procedural.hpp"
@@ -66,10 +67,12 @@ directory = "stimuli"
 class SessionTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_TRUE(persuade::testing::ensure_x_display()) << "no X display and Xvfb could not be started";
+    ASSERT_TRUE(persuade::testing::ensure_x_display())
+        << "no X display and Xvfb could not be started";
     filter::write_mesh(dir_ / "sphere.ply", filter::icosphere(4));
     stimulus::Image filler(320, 256, 3);
-    for (std::size_t i = 0; i < filler.pixels.size(); ++i) filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
+    for (std::size_t i = 0; i < filler.pixels.size(); ++i)
+      filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
     stimulus::write_png(dir_ / "filler.png", filler);
     persuade::testing::write_text(dir_ / "study.toml", small_protocol());
     protocol_ = load_protocol(dir_ / "study.toml");
@@ -107,8 +110,11 @@ TEST_F(SessionTest, AFullSessionRecordsThirteenCompleteTrials) {
     fillers += t.filler;
     ASSERT_TRUE(t.offset_device_us.has_value());
     // Stimulus shown for the protocol's 400 ms, within a frame.
-    EXPECT_NEAR(static_cast<double>(*t.offset_device_us - t.onset_device_us), 400'000, 20'000) << t.position;
-    if (!t.filler) EXPECT_FALSE(t.roi_mask_path.empty());
+    EXPECT_NEAR(static_cast<double>(*t.offset_device_us - t.onset_device_us), 400'000, 20'000)
+        << t.position;
+    if (!t.filler) {
+      EXPECT_FALSE(t.roi_mask_path.empty());
+    }
   }
   EXPECT_EQ(fillers, 4);
   EXPECT_TRUE(trials[0].filler && trials[1].filler);
@@ -131,7 +137,8 @@ TEST_F(SessionTest, DuplicateSubjectWithoutResumeIsRejected) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              (dir_ / "study.sqlite").string() + ": subject 'S01' already exists (use --resume to continue their session)");
+              (dir_ / "study.sqlite").string() +
+                  ": subject 'S01' already exists (use --resume to continue their session)");
   }
 }
 
@@ -158,8 +165,9 @@ TEST_F(SessionTest, ResumeAfterAnInterruptedTrialKeepsOneCompleteRecordPerPositi
 
 TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
   const std::string store = (dir_ / "study.sqlite").string();
-  std::vector<std::string> args{PERSUADE_EXE, "run", (dir_ / "study.toml").string(), "--subject", "K1",
-                                "--windowed", "--virtual-subject", "--fast"};
+  std::vector<std::string> args{PERSUADE_EXE,        "run",   (dir_ / "study.toml").string(),
+                                "--subject",         "K1",    "--windowed",
+                                "--virtual-subject", "--fast"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -174,7 +182,8 @@ TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
       const store::StoreReader reader(dir_ / "study.sqlite");
-      for (const auto& t : reader.trial_attempts("K1")) in_trial_six = in_trial_six || t.position == 6;
+      for (const auto& t : reader.trial_attempts("K1"))
+        in_trial_six = in_trial_six || t.position == 6;
       if (in_trial_six) {
         const auto sessions = reader.sessions("K1");
         samples_seen = reader.sample_count(sessions.at(0).id);
@@ -191,9 +200,9 @@ TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
 
-  const auto resumed = persuade::testing::run_persuade(
-      {"run", (dir_ / "study.toml").string(), "--subject", "K1", "--resume", "--windowed", "--virtual-subject",
-       "--fast", "--json"});
+  const auto resumed = persuade::testing::run_persuade({"run", (dir_ / "study.toml").string(),
+                                                        "--subject", "K1", "--resume", "--windowed",
+                                                        "--virtual-subject", "--fast", "--json"});
   ASSERT_EQ(resumed.exit_status, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("\"first_position\":6"), std::string::npos) << resumed.out;
   const store::StoreReader reader(dir_ / "study.sqlite");

@@ -31,14 +31,15 @@ struct RegionMeasures {
 
 struct CheckReport {
   std::vector<RegionMeasures> regions;
-  std::vector<std::string> warnings;  ///< "golfball: pixel_area differs by 31 % (left 5210, right 3590)"
+  std::vector<std::string>
+      warnings;  ///< "golfball: pixel_area differs by 31 % (left 5210, right 3590)"
   double tolerance = 0.25;
 };
 
 /// Validates by loading (the caller already parsed the file) and measures
 /// every region. Throws InputError for regions that select nothing or are
 /// not visible; RunError for GL failures.
-CheckReport check_protocol(const Protocol& protocol, double tolerance, const std::string& gl_backend,
-                           Progress* progress = nullptr);
+CheckReport check_protocol(const Protocol& protocol, double tolerance,
+                           const std::string& gl_backend, Progress* progress = nullptr);
 
 }  // namespace persuade::protocols

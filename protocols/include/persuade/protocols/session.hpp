@@ -82,18 +82,19 @@ class VirtualSubject {
 /// A virtual subject that looks at each target and the cross after a
 /// saccade latency, wanders over the stimulus, and clicks a fixed time after
 /// each screen appears.
-std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px, std::uint64_t seed,
+std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px,
+                                                     std::uint64_t seed,
                                                      double click_after_ms = 900);
 
 struct SessionOptions {
-  std::string subject;                 ///< pseudonymous code
-  std::string tracker_uri;             ///< empty: the protocol's [study].tracker
-  std::filesystem::path store;         ///< empty: the protocol's [study].store
-  std::filesystem::path stimuli;       ///< empty: the protocol's stimulus folder
+  std::string subject;            ///< pseudonymous code
+  std::string tracker_uri;        ///< empty: the protocol's [study].tracker
+  std::filesystem::path store;    ///< empty: the protocol's [study].store
+  std::filesystem::path stimuli;  ///< empty: the protocol's stimulus folder
   bool resume = false;
   bool fullscreen = true;
-  std::filesystem::path frames_log;    ///< presenter --frames-log
-  Clock* clock = nullptr;              ///< nullptr: a SteadyClock
+  std::filesystem::path frames_log;  ///< presenter --frames-log
+  Clock* clock = nullptr;            ///< nullptr: a SteadyClock
   VirtualSubject* virtual_subject = nullptr;
   SessionObserver* observer = nullptr;
   /// Test hook: stop (as if killed) right after this position's stimulus
@@ -103,13 +104,13 @@ struct SessionOptions {
 
 struct SessionOutcome {
   std::string subject;
-  int order_slot = 0;          ///< 0-based
+  int order_slot = 0;  ///< 0-based
   std::int64_t session_id = 0;
   int first_position = 1;
-  int trials_completed = 0;    ///< in this run
+  int trials_completed = 0;  ///< in this run
   bool excluded = false;
   std::string exclusion_reason;
-  bool aborted = false;        ///< Escape / window closed / test hook
+  bool aborted = false;  ///< Escape / window closed / test hook
   int recalibrations = 0;
   int drift_failures = 0;
   std::int64_t samples = 0;

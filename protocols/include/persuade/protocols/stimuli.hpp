@@ -23,19 +23,19 @@
 namespace persuade::protocols {
 
 struct RegionMask {
-  std::string file;        ///< relative to the manifest's folder
+  std::string file;  ///< relative to the manifest's folder
   std::string sha256;
-  std::int64_t pixels = 0; ///< non-zero mask pixels
+  std::int64_t pixels = 0;  ///< non-zero mask pixels
 };
 
 struct StimulusImage {
   ImageId id;
-  std::string file;    ///< relative to the manifest's folder
+  std::string file;  ///< relative to the manifest's folder
   std::string sha256;
   int width = 0, height = 0;
   std::map<std::string, RegionMask> masks;  ///< region name -> mask (study images)
-  std::string params;       ///< canonical parameter text the image was built from
-  std::string params_hash;  ///< sha256 of params
+  std::string params;                       ///< canonical parameter text the image was built from
+  std::string params_hash;                  ///< sha256 of params
   // Filter report (filtered images only).
   std::int64_t vertices_involved = 0;
   double filter_seconds = 0;
