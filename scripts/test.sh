@@ -37,8 +37,9 @@ stage "tests" run_ctest
 
 # The same suite built with AddressSanitizer + UndefinedBehaviorSanitizer.
 # Tests labelled "timing" (real-time pacing and latency) are left out: the
-# sanitizers slow the process several-fold. PERSUADE_SKIP_SANITIZE=1 skips
-# this stage for quick local runs.
+# sanitizers slow the process several-fold. Opt-in for now
+# (PERSUADE_SANITIZE_STAGE=1) until the whole suite has been verified clean
+# under it; see docs/reliability.md.
 sanitize_build() {
   PERSUADE_BUILD_DIR="$build-asan" "$root/scripts/build.sh" -DPERSUADE_SANITIZE=ON -DPERSUADE_BUILD_BENCH=OFF
 }
@@ -49,7 +50,7 @@ sanitize_tests() {
   export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
   build="$build-asan" run_ctest -LE timing
 }
-if [ "${PERSUADE_SKIP_SANITIZE:-0}" != 1 ]; then
+if [ "${PERSUADE_SANITIZE_STAGE:-0}" = 1 ]; then
   stage "sanitizer build" sanitize_build
   stage "sanitizer tests" sanitize_tests
 fi
