@@ -97,8 +97,16 @@ void run_analyze(const AnalyzeArgs& a) {
       options.display = store::StoreReader(store_path).study().display;
     }
   }
-  const analysis::AnalysisSummary summary =
-      analysis::analyze_trials(trials, a.output, options, *progress);
+  const analysis::AnalysisSummary summary = [&] {
+    if (!scratch) return analysis::analyze_trials(trials, a.output, options, *progress);
+    try {
+      return analysis::analyze_trials(trials, a.output, options, *progress);
+    } catch (const InputError& e) {
+      // The trials table was derived from the store: name the store, not
+      // the temporary file the user never saw.
+      throw InputError(SourceLocation{a.trials_csv, {}, {}}, e.message());
+    }
+  }();
   if (a.json) {
     nlohmann::json j = nlohmann::json::parse(read_file(summary.report_dir / "summary.json"));
     j["report_dir"] = summary.report_dir.string();
