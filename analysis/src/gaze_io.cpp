@@ -1,6 +1,7 @@
 #include "persuade/analysis/gaze_io.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -10,6 +11,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <limits>
+#include <system_error>
+#include <thread>
 
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
@@ -313,32 +318,41 @@ bool skippable(std::string_view line) {
   return true;
 }
 
-GazeRecording parse_delimited(std::string_view text, std::string_view file,
-                              const GazeReadOptions& options) {
-  std::size_t pos = 0;
-  std::int64_t line_no = 0;
-  if (text.size() >= 3 && std::memcmp(text.data(), "\xEF\xBB\xBF", 3) == 0) pos = 3;
-  std::string_view header_text;
-  while (pos < text.size()) {
-    header_text = next_line(text, pos);
-    ++line_no;
-    if (!skippable(header_text)) break;
-    header_text = {};
+// Where parse_rows puts the samples: appended to a trace, or written in
+// place into columns sized beforehand (the parallel parse).
+struct AppendSink {
+  GazeTrace& tr;
+  void add(TimeUs t_us, double x, double y, double pupil, bool ok) {
+    tr.time_us.push_back(t_us);
+    tr.x_px.push_back(ok ? x : kNaN);
+    tr.y_px.push_back(ok ? y : kNaN);
+    tr.pupil.push_back(pupil);
+    tr.valid.push_back(ok ? 1 : 0);
   }
-  if (header_text.empty())
-    throw InputError(SourceLocation{std::string(file), {}, {}}, "empty file (no header line)");
-  const std::int64_t header_line = line_no;
-  const char delim = sniff_delimiter(header_text, file, header_line);
-  std::vector<std::string> header;
-  for (auto name : text::split(header_text, delim))
-    header.emplace_back(trim_cell(text::trim(name)));
-  const ResolvedColumns cols = resolve_columns(header, options.columns, file, header_line);
+};
+struct InPlaceSink {
+  TimeUs* time_us;
+  double* x_px;
+  double* y_px;
+  double* pupil;
+  std::uint8_t* valid;
+  std::size_t count = 0;  // samples written; the caller sized the columns by lines
+  void add(TimeUs t_us, double x, double y, double pupil_value, bool ok) {
+    time_us[count] = t_us;
+    x_px[count] = ok ? x : kNaN;
+    y_px[count] = ok ? y : kNaN;
+    pupil[count] = pupil_value;
+    valid[count] = ok ? 1 : 0;
+    ++count;
+  }
+};
 
-  GazeRecording rec;
-  rec.format = delim == '\t' ? GazeFormat::tsv : GazeFormat::csv;
-  reserve_for(rec.trace, text.substr(pos));
-  GazeTrace& tr = rec.trace;
-
+// Parses the sample lines of text[pos, text.size()) into `sink`; line_no
+// is the number of the line before `pos`. text must end at a line end (or
+// at the end of the file).
+template <class Sink>
+void parse_rows(std::string_view text, std::size_t pos, std::int64_t line_no, std::string_view file,
+                char delim, const ResolvedColumns& cols, Sink& sink) {
   TimeOrderCheck order;
   // role_of[field] = role, or -1 for ignored fields.
   std::vector<int> role_of(static_cast<std::size_t>(cols.last_needed) + 1, -1);
@@ -415,12 +429,199 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
     const auto t_us = static_cast<TimeUs>(std::llround(t * cols.time_scale_us));
     order.check(t_us, trim_cell(cell_text[kTime]), file, line_no, cols.index[kTime] + 1,
                 cols.name[kTime]);
-    const bool ok = usable(value[kX], value[kY], value[kValid]);
-    tr.time_us.push_back(t_us);
-    tr.x_px.push_back(ok ? value[kX] : kNaN);
-    tr.y_px.push_back(ok ? value[kY] : kNaN);
-    tr.pupil.push_back(value[kPupil]);
-    tr.valid.push_back(ok ? 1 : 0);
+    sink.add(t_us, value[kX], value[kY], value[kPupil],
+             usable(value[kX], value[kY], value[kValid]));
+  }
+}
+
+// CPUs this process may run on (its affinity mask: `taskset -c 0` makes the
+// parse serial), at least 1.
+std::size_t usable_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) != 0) return 1;
+  return static_cast<std::size_t>(std::max(1, CPU_COUNT(&set)));
+}
+
+// Below this many bytes of samples a second thread costs more than it saves.
+constexpr std::size_t kParallelMinBytes = std::size_t{4} << 20;
+
+// Splits the sample lines text[pos, end) into line-aligned chunks, one per
+// usable CPU and at least kParallelMinBytes each; returns the chunk
+// boundaries (first pos, last text.size()), a single chunk for small inputs.
+std::vector<std::size_t> line_aligned_chunks(std::string_view text, std::size_t pos) {
+  const std::size_t bytes = text.size() - pos;
+  const std::size_t wanted = std::min<std::size_t>({usable_cpus(), 8, bytes / kParallelMinBytes});
+  std::vector<std::size_t> bounds{pos};
+  for (std::size_t k = 1; k < wanted; ++k) {
+    const std::size_t nl = text.find('\n', std::max(bounds.back(), pos + bytes * k / wanted));
+    if (nl == std::string_view::npos || nl + 1 >= text.size()) break;
+    if (nl + 1 > bounds.back()) bounds.push_back(nl + 1);
+  }
+  bounds.push_back(text.size());
+  return bounds;
+}
+
+// Runs work(k) for k in [0, n) on n - 1 extra threads and this one; returns
+// false when a thread could not be started (then nothing ran).
+template <class Work>
+bool run_on_threads(std::size_t n, Work&& work) {
+  std::vector<std::thread> workers;
+  workers.reserve(n - 1);
+  try {
+    for (std::size_t k = 1; k < n; ++k) workers.emplace_back([&work, k] { work(k); });
+  } catch (const std::system_error&) {
+    for (auto& w : workers) w.join();
+    return false;
+  }
+  work(0);
+  for (auto& w : workers) w.join();
+  return true;
+}
+
+// Lines in text[begin, end): newlines, plus one for a last line without one.
+std::size_t count_lines(std::string_view text, std::size_t begin, std::size_t end) {
+  std::size_t lines = 0;
+  const char* p = text.data() + begin;
+  const char* const stop = text.data() + end;
+  while (p < stop) {
+    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(stop - p));
+    ++lines;
+    if (!nl) break;
+    p = static_cast<const char*>(nl) + 1;
+  }
+  return lines;
+}
+
+// Parses the chunks (see line_aligned_chunks) on one thread each, straight
+// into their place in `tr`: the columns are first sized (in parallel) by
+// the chunks' line counts, an upper bound of their samples, and closed up
+// afterwards where comment or blank lines left gaps. No sample is copied
+// and every page is touched once - on this kind of input the page faults
+// cost as much as the parsing. Lines are independent except for the
+// timestamp order, checked inside each chunk and then across the joins. An
+// error in chunk 0 is the file's first error and is thrown. Returns false,
+// with `tr` in an unspecified state, when a later chunk failed or the
+// order breaks at a join (line numbers there are only known to a serial
+// pass, so the caller then parses serially and reports the error exactly
+// as it would have) or when no thread could be started.
+bool parse_rows_in_parallel(std::string_view text, const std::vector<std::size_t>& bounds,
+                            std::int64_t line_no, std::string_view file, char delim,
+                            const ResolvedColumns& cols, GazeTrace& tr) {
+  const std::size_t chunks = bounds.size() - 1;
+  std::vector<std::size_t> base(chunks + 1, 0);
+  if (!run_on_threads(chunks, [&](std::size_t k) {
+        base[k + 1] = count_lines(text, bounds[k], bounds[k + 1]);
+      })) {
+    return false;
+  }
+  for (std::size_t k = 0; k < chunks; ++k) base[k + 1] += base[k];
+  const std::size_t lines = base[chunks];
+  // Sizing a column touches (and page-faults) all of it: one column per thread.
+  const auto size_column = [&](std::size_t c) {
+    const auto size = [&](auto& column) {
+      column.reserve(lines);
+      advise_huge_pages(column);
+      column.resize(lines);
+    };
+    switch (c) {
+      case 0:
+        return size(tr.time_us);
+      case 1:
+        return size(tr.x_px);
+      case 2:
+        return size(tr.y_px);
+      case 3:
+        return size(tr.pupil);
+      default:
+        return size(tr.valid);
+    }
+  };
+  if (!run_on_threads(chunks, [&](std::size_t k) {
+        for (std::size_t c = k; c < 5; c += chunks) size_column(c);
+      })) {
+    return false;
+  }
+  std::vector<std::size_t> written(chunks, 0);
+  std::vector<char> failed(chunks, 0);
+  std::exception_ptr first_error;
+  const bool ran = run_on_threads(chunks, [&](std::size_t k) {
+    const std::size_t at = base[k];
+    InPlaceSink sink{tr.time_us.data() + at, tr.x_px.data() + at, tr.y_px.data() + at,
+                     tr.pupil.data() + at, tr.valid.data() + at};
+    try {
+      parse_rows(text.substr(0, bounds[k + 1]), bounds[k], k == 0 ? line_no : 0, file, delim, cols,
+                 sink);
+    } catch (...) {
+      failed[k] = 1;
+      if (k == 0) first_error = std::current_exception();
+    }
+    written[k] = sink.count;
+  });
+  if (!ran) return false;
+  if (first_error) std::rethrow_exception(first_error);
+  std::size_t end = written[0];
+  TimeUs last_us = end > 0 ? tr.time_us[end - 1] : std::numeric_limits<TimeUs>::min();
+  for (std::size_t k = 1; k < chunks; ++k) {
+    if (failed[k]) return false;
+    const std::size_t n = written[k];
+    if (n == 0) continue;
+    if (tr.time_us[base[k]] <= last_us) return false;
+    last_us = tr.time_us[base[k] + n - 1];
+    if (end != base[k]) {
+      const auto close_up = [&](auto& column) {
+        std::copy(column.begin() + static_cast<std::ptrdiff_t>(base[k]),
+                  column.begin() + static_cast<std::ptrdiff_t>(base[k] + n),
+                  column.begin() + static_cast<std::ptrdiff_t>(end));
+      };
+      close_up(tr.time_us);
+      close_up(tr.x_px);
+      close_up(tr.y_px);
+      close_up(tr.pupil);
+      close_up(tr.valid);
+    }
+    end += n;
+  }
+  tr.time_us.resize(end);
+  tr.x_px.resize(end);
+  tr.y_px.resize(end);
+  tr.pupil.resize(end);
+  tr.valid.resize(end);
+  return true;
+}
+
+GazeRecording parse_delimited(std::string_view text, std::string_view file,
+                              const GazeReadOptions& options) {
+  std::size_t pos = 0;
+  std::int64_t line_no = 0;
+  if (text.size() >= 3 && std::memcmp(text.data(), "\xEF\xBB\xBF", 3) == 0) pos = 3;
+  std::string_view header_text;
+  while (pos < text.size()) {
+    header_text = next_line(text, pos);
+    ++line_no;
+    if (!skippable(header_text)) break;
+    header_text = {};
+  }
+  if (header_text.empty())
+    throw InputError(SourceLocation{std::string(file), {}, {}}, "empty file (no header line)");
+  const std::int64_t header_line = line_no;
+  const char delim = sniff_delimiter(header_text, file, header_line);
+  std::vector<std::string> header;
+  for (auto name : text::split(header_text, delim))
+    header.emplace_back(trim_cell(text::trim(name)));
+  const ResolvedColumns cols = resolve_columns(header, options.columns, file, header_line);
+
+  GazeRecording rec;
+  rec.format = delim == '\t' ? GazeFormat::tsv : GazeFormat::csv;
+  GazeTrace& tr = rec.trace;
+  const std::vector<std::size_t> chunks = line_aligned_chunks(text, pos);
+  if (chunks.size() <= 2 || !parse_rows_in_parallel(text, chunks, line_no, file, delim, cols, tr)) {
+    // Small input, or a problem after the first chunk: this pass reports
+    // it with its line number.
+    tr = GazeTrace{};
+    reserve_for(tr, text.substr(pos));
+    AppendSink sink{tr};
+    parse_rows(text, pos, line_no, file, delim, cols, sink);
   }
   if (tr.size() == 0) {
     fail_at(file, header_line, "no samples after the header");

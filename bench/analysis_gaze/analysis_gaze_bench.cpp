@@ -4,6 +4,7 @@
 // calls DisplayGeometry::angle_between_deg per sample.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
+#include <sched.h>
 
 #include <cstdio>
 #include <string>
@@ -74,15 +75,40 @@ const std::string& trace_tsv() {
   return text;
 }
 
-// Parsing the TSV from memory (design target: >= 200 MB/s).
-void BM_ParseTsvInMemory(benchmark::State& state) {
+// Parsing the TSV from memory (design target: >= 200 MB/s), on every CPU
+// of the process's affinity mask (the reader splits large inputs into
+// line-aligned chunks, one thread each) and, as the baseline, confined to
+// one CPU (one thread). Reported with wall time and process CPU time.
+void parse_tsv(benchmark::State& state, bool one_cpu) {
   const std::string& text = trace_tsv();
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  ::sched_getaffinity(0, sizeof all, &all);
+  if (one_cpu) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (CPU_ISSET(c, &all)) {
+        CPU_SET(c, &one);
+        break;
+      }
+    }
+    ::sched_setaffinity(0, sizeof one, &one);
+  }
   for (auto _ : state) {
     const auto r = pa::parse_gaze_text(text, "bench.tsv");
     benchmark::DoNotOptimize(r.trace.x_px.data());
   }
+  ::sched_setaffinity(0, sizeof all, &all);
+  state.counters["cpus"] = one_cpu ? 1 : CPU_COUNT(&all);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * trace().size()));
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
+}
+void BM_ParseTsvInMemory(benchmark::State& state) {
+  parse_tsv(state, false);
+}
+void BM_ParseTsvInMemoryOneCpu(benchmark::State& state) {
+  parse_tsv(state, true);
 }
 
 // Memory floor: one pass reading every array the detector reads.
@@ -171,7 +197,14 @@ void BM_TrialMetricsOnly(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ParseTsvInMemory)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseTsvInMemoryOneCpu)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_ParseTsvInMemory)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK(BM_ReadTraceFloor)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NaiveTrigBaseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectPaper)->Unit(benchmark::kMillisecond);

@@ -1,10 +1,13 @@
 // End-to-end driver: writes a 10 M-sample gaze TSV and times
 // `persuade fixations` on it (parsing + detection + writing FIXATIONS.tsv),
 // best of three. Target (docs/fixations.md): >= 10 M samples/s.
-// Baseline in the same run: reading the file once (the I/O floor).
+// Baselines in the same run: reading the file once (the I/O floor), and
+// the same command confined to one CPU (`taskset -c 0`: the parse then runs
+// on one thread).
 //
 // analysis_gaze_e2e [SAMPLES] [DIR]    (defaults: 10000000, the system temp dir)
 #include <fcntl.h>
+#include <sched.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -64,7 +67,23 @@ struct Timing {
   }
 };
 
-Timing run(const std::vector<std::string>& args) {
+// Runs the child on the first CPU of this process's affinity mask only
+// (one_cpu) or on all of them.
+Timing run(const std::vector<std::string>& args, bool one_cpu = false) {
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  ::sched_getaffinity(0, sizeof all, &all);
+  if (one_cpu) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (CPU_ISSET(c, &all)) {
+        CPU_SET(c, &one);
+        break;
+      }
+    }
+    ::sched_setaffinity(0, sizeof one, &one);  // inherited by the child
+  }
   std::vector<std::string> storage{PERSUADE_EXE};
   storage.insert(storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -79,6 +98,7 @@ Timing run(const std::vector<std::string>& args) {
     std::perror("posix_spawn");
     std::exit(1);
   }
+  ::sched_setaffinity(0, sizeof all, &all);
   int status = 0;
   rusage usage{};
   ::wait4(pid, &status, 0, &usage);
@@ -121,9 +141,11 @@ int main(int argc, char** argv) {
   const double mb = static_cast<double>(fs::file_size(gaze)) / 1e6;
 
   double read_best = 1e30;
-  Timing fix, labels;
+  Timing fix, fix_one_cpu, labels;
   for (int rep = 0; rep < 3; ++rep) {
     read_best = std::min(read_best, read_once(gaze));
+    fix_one_cpu.keep_best(
+        run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string()}, true));
     fix.keep_best(run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string()}));
     labels.keep_best(run({"fixations", gaze.string(), "-o", (dir / "fix.tsv").string(),
                           "--labels-out", (dir / "labels.tsv").string()}));
@@ -139,10 +161,13 @@ int main(int argc, char** argv) {
         "%-30s wall %7.3f s  %7.1f M samples/s | cpu %7.3f s  %7.1f M samples/s  %6.0f MB/s\n",
         name, t.wall_s, n / t.wall_s / 1e6, t.cpu_s, n / t.cpu_s / 1e6, mb / t.cpu_s);
   };
+  line("persuade fixations, one CPU:", fix_one_cpu);
   line("persuade fixations:", fix);
   line("  ... --labels-out:", labels);
-  std::printf("target: >= 10 M samples/s end to end; ratio cpu(fixations) / read(): %.1f\n",
-              fix.cpu_s / read_best);
+  std::printf(
+      "target: >= 10 M samples/s end to end; wall(one CPU) / wall(all CPUs) %.2f; "
+      "cpu(fixations) / read() %.1f\n",
+      fix_one_cpu.wall_s / fix.wall_s, fix.cpu_s / read_best);
   fs::remove_all(dir);
   return 0;
 }

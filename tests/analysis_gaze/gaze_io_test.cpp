@@ -325,3 +325,70 @@ TEST(GazeTsv, NumbersParseExactlyAsStrtod) {
     EXPECT_EQ(r.trace.x_px[k], std::strtod(xs[k].c_str(), nullptr)) << xs[k];
   }
 }
+
+namespace {
+
+// A project TSV large enough (> 2 x 4 MB) to be parsed in line-aligned
+// chunks on several threads when the machine has more than one CPU; sample
+// k has time 1000 k us and x = k + 0.25, every 97th sample is track loss,
+// and a comment and a blank line sit in the middle.
+std::string large_tsv(std::size_t samples) {
+  std::string text = "time_us\tx_px\ty_px\tpupil\tvalid\n";
+  text.reserve(samples * 40);
+  for (std::size_t k = 0; k < samples; ++k) {
+    if (k == samples / 2) text += "# comment in the middle\n\n";
+    text += std::to_string(1000 * k) + "\t" + std::to_string(k) + ".25\t512.5\t3.5\t" +
+            (k % 97 == 0 ? "0" : "1") + "\n";
+  }
+  return text;
+}
+
+constexpr std::size_t kLargeSamples = 300'000;  // about 10 MB
+
+}  // namespace
+
+TEST(GazeTsvLarge, ChunkedParseKeepsEverySampleInOrder) {
+  const auto r = parse(large_tsv(kLargeSamples));
+  ASSERT_EQ(r.trace.size(), kLargeSamples);
+  for (std::size_t k = 0; k < kLargeSamples; ++k) {
+    ASSERT_EQ(r.trace.time_us[k], static_cast<persuade::TimeUs>(1000 * k)) << k;
+    if (k % 97 == 0) {
+      ASSERT_EQ(r.trace.valid[k], 0) << k;
+      ASSERT_TRUE(std::isnan(r.trace.x_px[k])) << k;
+    } else {
+      ASSERT_EQ(r.trace.valid[k], 1) << k;
+      ASSERT_EQ(r.trace.x_px[k], static_cast<double>(k) + 0.25) << k;
+    }
+    ASSERT_EQ(r.trace.pupil[k], 3.5) << k;
+  }
+}
+
+TEST(GazeTsvLarge, ErrorNearTheEndNamesItsTrueLine) {
+  std::string text = large_tsv(kLargeSamples);
+  // Line numbers: 1 header, samples from line 2, two extra lines mid-file.
+  const std::size_t bad_sample = kLargeSamples - 10;
+  const std::string bad_time = std::to_string(1000 * bad_sample);
+  const auto at = text.find("\n" + bad_time + "\t");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at + 1 + bad_time.size() + 1, 1, "z");  // x cell "z...25"
+  const std::string expected_line = std::to_string(bad_sample + 2 + 2);
+  EXPECT_EQ(error_of(text).substr(0, 6 + expected_line.size() + 3),
+            "g.tsv:" + expected_line + ":2:");
+}
+
+TEST(GazeTsvLarge, TimestampGoingBackAcrossTheMiddleIsAnError) {
+  // Every sample of the second half is 1 s too early: the first one of it is
+  // out of order wherever the chunks are cut.
+  std::string text = "time_us\tx_px\ty_px\n";
+  const std::size_t n = 400'000;  // about 10 MB
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t t = k < n / 2 ? 1000 * k : 1000 * k - 1'000'000;
+    text += std::to_string(t) + "\t100.25\t200.75\n";
+  }
+  const std::string line = std::to_string(n / 2 + 2);
+  EXPECT_EQ(error_of(text), "g.tsv:" + line + ":1: timestamp out of order: time_us " +
+                                std::to_string(1000 * (n / 2) - 1'000'000) +
+                                " is not after the previous sample's " +
+                                std::to_string(1000 * (n / 2 - 1)) + " (line " +
+                                std::to_string(n / 2 + 1) + ")");
+}
