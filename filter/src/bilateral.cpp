@@ -72,21 +72,31 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displac
     var /= inside;
     inv_2sf2 = var > 0 ? 0.5f / var : 0.0f;
   }
-  // Weights relative to the largest one: with a small σ_f every raw weight
-  // can underflow while their ratios are still well defined.
-  float top = -3.0e38f;
-#pragma omp simd reduction(max : top)
+  // Raw weights exp(e), e <= 0, with the largest exponent tracked on the
+  // way: the ratio -Σwh/Σw does not depend on a common factor, and as long
+  // as the largest e is above −60 the weights clamped at e = −87 add less
+  // than 1e-10 relative. Otherwise (a tiny σ_f: every raw weight may
+  // underflow while their ratios are still well defined) the pass is redone
+  // with the weights taken relative to the largest one.
+  float top = -3.0e38f, sw = 0, swh = 0;
+#pragma omp simd reduction(max : top) reduction(+ : sw, swh)
   for (int k = 0; k < count; ++k) {
-    const float e = -(bt[k] * a.inv_2sc2 + bh[k] * bh[k] * inv_2sf2);
-    bt[k] = bm[k] > 0 ? e : -3.0e38f;
-    top = top > bt[k] ? top : bt[k];
-  }
-  float sw = 0, swh = 0;
-#pragma omp simd reduction(+ : sw, swh)
-  for (int k = 0; k < count; ++k) {
-    const float w = bm[k] * detail::fast_exp_nonpositive(bt[k] - top);
+    const float e = bm[k] > 0 ? -(bt[k] * a.inv_2sc2 + bh[k] * bh[k] * inv_2sf2) : -3.0e38f;
+    bt[k] = e;
+    top = top > e ? top : e;
+    const float w = bm[k] * detail::fast_exp_nonpositive(e);
     sw += w;
     swh += w * bh[k];
+  }
+  if (top < -60.0f) {
+    sw = 0;
+    swh = 0;
+#pragma omp simd reduction(+ : sw, swh)
+    for (int k = 0; k < count; ++k) {
+      const float w = bm[k] * detail::fast_exp_nonpositive(bt[k] - top);
+      sw += w;
+      swh += w * bh[k];
+    }
   }
   return sw > 0 ? -swh / sw : 0.0f;
 }
@@ -110,61 +120,74 @@ BilateralDisplacementSolver::BilateralDisplacementSolver(const Vertices& V,
 void BilateralDisplacementSolver::build(const Vertices& V) {
   ++builds_;
   const PointGrid grid(V, reach_);
-  // Every vertex within reach of the set takes part, numbered in the grid's
-  // cell order so that neighbours sit close together in memory.
-  std::vector<int> local(static_cast<std::size_t>(V.rows()), -1);
-  std::vector<std::vector<int>> lists(vertices_.size());
-  std::vector<char> used(static_cast<std::size_t>(V.rows()), 0);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t k = 0; k < vertices_.size(); ++k) {
-    const int v = vertices_[k];
-    const double q[3] = {V(v, 0), V(v, 1), V(v, 2)};
-    lists[k].reserve(128);
-    grid.for_each_within(q, reach_, [&](int p, double) {
-      if (p != v) lists[k].push_back(p);
-    });
+  // Local numbers are the grid's sorted positions, so that neighbours sit
+  // close together in memory; every vertex gets one (the float copies of
+  // all #V positions cost less than finding which ones are within reach).
+  global_ = grid.order();
+  const std::vector<int>& rank = grid.rank();
+  const std::vector<double>& xyz = grid.sorted_xyz();
+  const std::size_t set_size = vertices_.size();
+  local_of_set_.resize(set_size);
+  std::vector<int> set_at_local(global_.size(), -1);
+  for (std::size_t k = 0; k < set_size; ++k) {
+    local_of_set_[k] = rank[static_cast<std::size_t>(vertices_[k])];
+    set_at_local[static_cast<std::size_t>(local_of_set_[k])] = static_cast<int>(k);
   }
-  for (std::size_t k = 0; k < vertices_.size(); ++k) {
-    used[static_cast<std::size_t>(vertices_[k])] = 1;
-    for (int p : lists[k]) used[static_cast<std::size_t>(p)] = 1;
+  set_order_.clear();
+  set_order_.reserve(set_size);
+  for (const int k : set_at_local) {
+    if (k >= 0) set_order_.push_back(k);
   }
-  global_.clear();
-  for (int v : grid.order()) {
-    if (used[static_cast<std::size_t>(v)]) {
-      local[static_cast<std::size_t>(v)] = static_cast<int>(global_.size());
-      global_.push_back(v);
+  // One pass over the grid per block of kBlock set vertices (in cell order),
+  // appending each list to the block's storage: no per-vertex allocation
+  // and no pass to count first. The distance test is branch-free (about a
+  // third of the tested points are kept, so a branch would mispredict).
+  const double reach2 = reach_ * reach_;
+  const std::size_t block_count = (set_size + kBlock - 1) / kBlock;
+  blocks_.assign(block_count, CandidateBlock{});
+  const auto blocks = static_cast<std::int64_t>(block_count);
+  std::int64_t total = 0;
+#pragma omp parallel reduction(+ : total)
+  {
+    std::vector<int> scratch(1024);
+    double per_vertex = 96;  // expected list length, learned per thread
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      CandidateBlock& block = blocks_[static_cast<std::size_t>(b)];
+      const std::size_t first = static_cast<std::size_t>(b) * kBlock;
+      const std::size_t len = std::min(kBlock, set_size - first);
+      block.offsets.resize(len + 1);
+      block.offsets[0] = 0;
+      block.candidates.reserve(
+          static_cast<std::size_t>(per_vertex * 1.1 * static_cast<double>(len)));
+      for (std::size_t i = 0; i < len; ++i) {
+        const int self = local_of_set_[static_cast<std::size_t>(set_order_[first + i])];
+        const double* q = &xyz[3 * static_cast<std::size_t>(self)];
+        std::size_t found = 0;
+        grid.for_each_candidate_range(q, reach_, [&](std::int64_t begin, std::int64_t end) {
+          const auto range = static_cast<std::size_t>(end - begin);
+          if (scratch.size() < found + range) scratch.resize(2 * (found + range));
+          int* out = scratch.data();
+          for (std::int64_t t = begin; t < end; ++t) {
+            const double* p = &xyz[static_cast<std::size_t>(3 * t)];
+            const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+            out[found] = static_cast<int>(t);
+            found += static_cast<std::size_t>((dx * dx + dy * dy + dz * dz < reach2) & (t != self));
+          }
+        });
+        // Ascending: ranges come in increasing cell order.
+        block.candidates.insert(block.candidates.end(), scratch.begin(),
+                                scratch.begin() + static_cast<std::ptrdiff_t>(found));
+        block.offsets[i + 1] = static_cast<int>(block.candidates.size());
+      }
+      per_vertex = static_cast<double>(block.candidates.size()) / static_cast<double>(len);
+      total += static_cast<std::int64_t>(block.candidates.size());
     }
   }
-  local_of_set_.resize(vertices_.size());
-  for (std::size_t k = 0; k < vertices_.size(); ++k) {
-    local_of_set_[k] = local[static_cast<std::size_t>(vertices_[k])];
-  }
-  set_order_.resize(vertices_.size());
-  std::iota(set_order_.begin(), set_order_.end(), 0);
-  std::sort(set_order_.begin(), set_order_.end(),
-            [&](int a, int b) { return local_of_set_[a] < local_of_set_[b]; });
-  offsets_.assign(vertices_.size() + 1, 0);
-  for (std::size_t s = 0; s < set_order_.size(); ++s) {
-    offsets_[s + 1] = offsets_[s] + static_cast<std::int64_t>(
-                                        lists[static_cast<std::size_t>(set_order_[s])].size());
-  }
-  candidates_.resize(static_cast<std::size_t>(offsets_.back()));
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t s = 0; s < set_order_.size(); ++s) {
-    auto& list = lists[static_cast<std::size_t>(set_order_[s])];
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      list[i] = local[static_cast<std::size_t>(list[i])];
-    }
-    // Already ascending: the grid visits points in its sorted order and
-    // local numbers follow that order.
-    std::copy(list.begin(), list.end(), candidates_.begin() + offsets_[s]);
-  }
-  built_at_.resize(static_cast<Eigen::Index>(global_.size()), 3);
-  for (std::size_t l = 0; l < global_.size(); ++l) {
-    built_at_.row(static_cast<Eigen::Index>(l)) = V.row(global_[l]);
-  }
+  candidate_count_ = total;
+  built_at_ = V;
   origin_ = Eigen::RowVector3d::Zero();
-  if (built_at_.rows() > 0) origin_ = built_at_.colwise().mean();
+  if (V.rows() > 0) origin_ = V.colwise().mean();
   x_.resize(global_.size());
   y_.resize(global_.size());
   z_.resize(global_.size());
@@ -175,9 +198,8 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
   const auto locals = static_cast<Eigen::Index>(global_.size());
   double moved2 = 0;
 #pragma omp parallel for reduction(max : moved2)
-  for (Eigen::Index l = 0; l < locals; ++l) {
-    const int v = global_[static_cast<std::size_t>(l)];
-    moved2 = std::max(moved2, (V.row(v) - built_at_.row(l)).squaredNorm());
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    moved2 = std::max(moved2, (V.row(v) - built_at_.row(v)).squaredNorm());
   }
   if (std::sqrt(moved2) > kMargin * sigma_c_) build(V);
 #pragma omp parallel for
@@ -195,22 +217,26 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
                         static_cast<float>(1.0 / (2.0 * sigma_c_ * sigma_c_)),
                         static_cast<float>(sigma_f_)};
   d.resize(static_cast<Eigen::Index>(vertices_.size()));
-  const auto count = static_cast<std::int64_t>(set_order_.size());
+  const auto blocks = static_cast<std::int64_t>(blocks_.size());
 #pragma omp parallel
   {
     Scratch scratch;
-#pragma omp for schedule(dynamic, 512)
-    for (std::int64_t s = 0; s < count; ++s) {
-      const int k = set_order_[static_cast<std::size_t>(s)];
-      const int v = vertices_[static_cast<std::size_t>(k)];
-      const float n[3] = {static_cast<float>(N(v, 0)), static_cast<float>(N(v, 1)),
-                          static_cast<float>(N(v, 2))};
-      const std::int64_t begin = offsets_[static_cast<std::size_t>(s)];
-      const int size = static_cast<int>(offsets_[static_cast<std::size_t>(s) + 1] - begin);
-      scratch.fit(static_cast<std::size_t>(size));
-      d[k] = vertex_displacement(args, local_of_set_[static_cast<std::size_t>(k)], n,
-                                 candidates_.data() + begin, size, scratch.t.data(),
-                                 scratch.h.data(), scratch.m.data());
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      const CandidateBlock& block = blocks_[static_cast<std::size_t>(b)];
+      const std::size_t first = static_cast<std::size_t>(b) * kBlock;
+      for (std::size_t i = 0; i + 1 < block.offsets.size(); ++i) {
+        const int k = set_order_[first + i];
+        const int v = vertices_[static_cast<std::size_t>(k)];
+        const float n[3] = {static_cast<float>(N(v, 0)), static_cast<float>(N(v, 1)),
+                            static_cast<float>(N(v, 2))};
+        const int begin = block.offsets[i];
+        const int size = block.offsets[i + 1] - begin;
+        scratch.fit(static_cast<std::size_t>(size));
+        d[k] = vertex_displacement(args, local_of_set_[static_cast<std::size_t>(k)], n,
+                                   block.candidates.data() + begin, size, scratch.t.data(),
+                                   scratch.h.data(), scratch.m.data());
+      }
     }
   }
 }

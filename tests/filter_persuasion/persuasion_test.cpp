@@ -58,6 +58,55 @@ TEST(Bilateral, FastPathMatchesTheStraightforwardReferenceOnEveryVertex) {
   EXPECT_GT(reference.cwiseAbs().maxCoeff(), 1e-4);  // not trivially zero
 }
 
+TEST(Bilateral, SolverOnASubsetMatchesTheReferenceAfterItsListsAreRebuilt) {
+  // A subset (every third vertex, in a scrambled order), then the mesh
+  // moved by more than the lists' margin (5 % of σ_c): the solver must
+  // rebuild them and still agree with a fresh reference search.
+  Mesh mesh = rippled_sphere(5);
+  std::vector<int> subset;
+  for (int v = static_cast<int>(mesh.V.rows()) - 1; v >= 0; v -= 3) subset.push_back(v);
+  const BilateralParams params{0.03, 0};
+  BilateralDisplacementSolver solver(mesh.V, subset, params);
+  Eigen::VectorXd fast;
+  solver.compute(mesh.V, vertex_normals(mesh), fast);
+  EXPECT_LT((fast - bilateral_displacement_reference(mesh.V, vertex_normals(mesh), subset, params))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6 * 0.03 * 10);
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+    mesh.V.row(v) *= 1.0 + 0.004 * std::sin(5.0 * static_cast<double>(v));  // up to 0.13 σ_c
+  }
+  const RowVectors3 normals = vertex_normals(mesh);
+  solver.compute(mesh.V, normals, fast);
+  EXPECT_EQ(solver.builds(), 2);
+  const Eigen::VectorXd reference =
+      bilateral_displacement_reference(mesh.V, normals, subset, params);
+  EXPECT_LT((fast - reference).cwiseAbs().maxCoeff(), 1e-6 * 0.03 * 10);
+  EXPECT_GT(reference.cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST(Bilateral, TinyFeatureSigmaKeepsTheWeightRatios) {
+  // σ_f far below the offsets: every raw weight underflows float, so the
+  // kernel must take them relative to the largest one; the reference does
+  // the same in double.
+  const Mesh mesh = rippled_sphere(4);
+  std::vector<int> all(static_cast<std::size_t>(mesh.V.rows()));
+  std::iota(all.begin(), all.end(), 0);
+  const BilateralParams params{0.06, 1e-5};
+  const RowVectors3 normals = vertex_normals(mesh);
+  BilateralDisplacementSolver solver(mesh.V, all, params);
+  Eigen::VectorXd fast;
+  solver.compute(mesh.V, normals, fast);
+  const Eigen::VectorXd reference = bilateral_displacement_reference(mesh.V, normals, all, params);
+  ASSERT_TRUE(fast.allFinite());
+  // Exponents reach -1e5 here, so float rounding of h^2/2σ_f^2 alone moves
+  // the weights by ~1 %; equal (clamped) weights would be off by the
+  // displacements' own size.
+  const double scale = reference.cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 1e-5);
+  EXPECT_LT((fast - reference).cwiseAbs().maxCoeff(), 0.05 * scale);
+}
+
 TEST(Bilateral, SmoothsABumpTowardsItsNeighbours) {
   Mesh plane = make_grid(40, 1.0);
   const Eigen::Index centre = 20 * 41 + 20;

@@ -41,9 +41,9 @@ double default_sigma_c(const Vertices& V);
 
 /// Reusable solver for repeated displacements of a fixed vertex set.
 ///
-/// Construction sorts the vertex set and every vertex within reach of it by
-/// grid cell, copies their positions to float arrays in that order and keeps
-/// for each vertex the list of candidates within 2σ_c·(1 + margin) of it.
+/// Construction sorts the vertices by grid cell (float copies of the
+/// positions are kept in that order) and keeps for each vertex of the set
+/// the list of candidates within 2σ_c·(1 + margin) of it.
 /// Each call re-tests the candidates at the current positions, so the result
 /// is N(v, 2σ_c) at the current positions exactly as long as no vertex has
 /// moved more than margin·σ_c since the lists were built; the solver
@@ -62,7 +62,7 @@ class BilateralDisplacementSolver {
 
   double sigma_c() const { return sigma_c_; }
   /// Total candidate-list length (memory: 4 bytes each).
-  std::int64_t candidate_count() const { return static_cast<std::int64_t>(candidates_.size()); }
+  std::int64_t candidate_count() const { return candidate_count_; }
   /// How many times the lists were (re)built, the first included.
   int builds() const { return builds_; }
 
@@ -71,15 +71,22 @@ class BilateralDisplacementSolver {
 
   double sigma_c_;
   double sigma_f_;
-  double reach_;                       // 2σ_c (1 + margin)
-  std::vector<int> vertices_;          // the set, caller's order
-  std::vector<int> local_of_set_;      // set position -> local (sorted) index
-  std::vector<int> global_;            // local index -> vertex index
-  std::vector<std::int64_t> offsets_;  // per set vertex in local order of the set
-  std::vector<int> candidates_;        // local indices
-  std::vector<int> set_order_;         // set positions in processing (cell) order
-  Vertices built_at_;                  // positions of the locals when built (#local by 3)
-  std::vector<float> x_, y_, z_;       // current local positions relative to origin_
+  double reach_;                   // 2σ_c (1 + margin)
+  std::vector<int> vertices_;      // the set, caller's order
+  std::vector<int> local_of_set_;  // set position -> local (sorted) index
+  std::vector<int> global_;        // local index (grid order) -> vertex index
+  // Candidate lists (local indices) of kBlock consecutive set vertices in
+  // processing order: list i of a block is candidates[offsets[i], offsets[i+1]).
+  static constexpr std::size_t kBlock = 1024;
+  struct CandidateBlock {
+    std::vector<int> offsets;
+    std::vector<int> candidates;
+  };
+  std::vector<CandidateBlock> blocks_;
+  std::int64_t candidate_count_ = 0;
+  std::vector<int> set_order_;    // set positions in processing (cell) order
+  Vertices built_at_;             // V when the lists were built (#V by 3)
+  std::vector<float> x_, y_, z_;  // current local positions relative to origin_
   Eigen::RowVector3d origin_;
   int builds_ = 0;
 };
