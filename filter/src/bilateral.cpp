@@ -72,31 +72,21 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displac
     var /= inside;
     inv_2sf2 = var > 0 ? 0.5f / var : 0.0f;
   }
-  // Raw weights exp(e), e <= 0, with the largest exponent tracked on the
-  // way: the ratio -Σwh/Σw does not depend on a common factor, and as long
-  // as the largest e is above −60 the weights clamped at e = −87 add less
-  // than 1e-10 relative. Otherwise (a tiny σ_f: every raw weight may
-  // underflow while their ratios are still well defined) the pass is redone
-  // with the weights taken relative to the largest one.
-  float top = -3.0e38f, sw = 0, swh = 0;
-#pragma omp simd reduction(max : top) reduction(+ : sw, swh)
+  // Weights relative to the largest one: with a small σ_f every raw weight
+  // can underflow while their ratios are still well defined.
+  float top = -3.0e38f;
+#pragma omp simd reduction(max : top)
   for (int k = 0; k < count; ++k) {
-    const float e = bm[k] > 0 ? -(bt[k] * a.inv_2sc2 + bh[k] * bh[k] * inv_2sf2) : -3.0e38f;
-    bt[k] = e;
-    top = top > e ? top : e;
-    const float w = bm[k] * detail::fast_exp_nonpositive(e);
+    const float e = -(bt[k] * a.inv_2sc2 + bh[k] * bh[k] * inv_2sf2);
+    bt[k] = bm[k] > 0 ? e : -3.0e38f;
+    top = top > bt[k] ? top : bt[k];
+  }
+  float sw = 0, swh = 0;
+#pragma omp simd reduction(+ : sw, swh)
+  for (int k = 0; k < count; ++k) {
+    const float w = bm[k] * detail::fast_exp_nonpositive(bt[k] - top);
     sw += w;
     swh += w * bh[k];
-  }
-  if (top < -60.0f) {
-    sw = 0;
-    swh = 0;
-#pragma omp simd reduction(+ : sw, swh)
-    for (int k = 0; k < count; ++k) {
-      const float w = bm[k] * detail::fast_exp_nonpositive(bt[k] - top);
-      sw += w;
-      swh += w * bh[k];
-    }
   }
   return sw > 0 ? -swh / sw : 0.0f;
 }
