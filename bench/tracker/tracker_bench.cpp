@@ -113,16 +113,25 @@ void latency(double rate_hz, int count, bool realtime) {
     try_fifo(writer.native_handle(), 30);
     try_fifo(pthread_self(), 10);
   }
-  std::vector<double> latencies_us;
-  latencies_us.reserve(static_cast<std::size_t>(count));
+  // Total = written -> dequeued; split at the sample's host time (the clock
+  // read right after read() returned the record's last byte): kernel = the
+  // pty's delivery and the acquisition thread's wake-up, queue = parsing,
+  // the queue and the consumer's polling.
+  std::vector<double> total_us, kernel_us, queue_us;
+  total_us.reserve(static_cast<std::size_t>(count));
+  kernel_us.reserve(static_cast<std::size_t>(count));
+  queue_us.reserve(static_cast<std::size_t>(count));
   std::vector<TrackerSample> buf(256);
-  while (static_cast<int>(latencies_us.size()) < count) {
+  while (static_cast<int>(total_us.size()) < count) {
     const std::size_t n = tracker.pull(buf);
     if (n == 0 && realtime) std::this_thread::sleep_for(std::chrono::microseconds(50));
     const TimeUs now = clock.now_us();
     for (std::size_t i = 0; i < n; ++i) {
       const auto seq = static_cast<std::size_t>(buf[i].gaze.index);
-      latencies_us.push_back(static_cast<double>(now - written[seq].load()));
+      const TimeUs stamp = written[seq].load();
+      total_us.push_back(static_cast<double>(now - stamp));
+      kernel_us.push_back(static_cast<double>(buf[i].gaze.host_time_us - stamp));
+      queue_us.push_back(static_cast<double>(now - buf[i].gaze.host_time_us));
     }
   }
   writer.join();
@@ -133,17 +142,25 @@ void latency(double rate_hz, int count, bool realtime) {
     sched_param normal{};
     pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
   }
-  std::sort(latencies_us.begin(), latencies_us.end());
-  auto pct = [&](double p) {
-    return latencies_us[static_cast<std::size_t>(p * static_cast<double>(latencies_us.size() - 1))];
+  const auto summary = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    const auto pct = [&](double p) {
+      return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+    };
+    char text[96];
+    std::snprintf(text, sizeof text, "p50 %.0f us, p99 %.0f us, max %.0f us", pct(0.5), pct(0.99),
+                  v.back());
+    return std::string(text);
   };
-  std::printf(
-      "latency write->dequeue at %.0f Hz over %d records, %s: p50 %.0f us, p99 %.0f us, "
-      "max %.0f us (target p99 < 1000 us)\n",
-      rate_hz, count,
-      realtime ? (got_realtime ? "SCHED_FIFO" : "SCHED_FIFO refused, normal scheduling")
-               : "normal scheduling, spinning consumer",
-      pct(0.5), pct(0.99), latencies_us.back());
+  std::printf("latency write->dequeue at %.0f Hz over %d records, %s: %s (target p99 < 1000 us)\n",
+              rate_hz, count,
+              realtime ? (got_realtime ? "SCHED_FIFO" : "SCHED_FIFO refused, normal scheduling")
+                       : "normal scheduling, spinning consumer",
+              summary(total_us).c_str());
+  std::printf("  of which write->read() returned (pty + wake-up): %s\n",
+              summary(kernel_us).c_str());
+  std::printf("  of which read() returned->dequeued (parse, queue, consumer): %s\n",
+              summary(queue_us).c_str());
 }
 
 void cpu_use(double rate_hz, int baud, double seconds) {
@@ -210,9 +227,10 @@ int main(int argc, char** argv) {
   parser_throughput();
   double load[1] = {0};
   if (getloadavg(load, 1) == 1) std::printf("load average %.1f\n", load[0]);
-  latency(1000, 5000, false);
-  latency(1000, 5000, true);
-  latency(60, 300, true);
+  latency(60, 600, false);
+  latency(60, 600, true);
+  latency(2000, 20000, false);
+  latency(2000, 20000, true);
   cpu_use(60, 115200, seconds);
   cpu_use(2000, 921600, seconds);
   return 0;
