@@ -8,6 +8,7 @@
 
 #include <fast_float/fast_float.h>
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -480,16 +481,24 @@ bool run_on_threads(std::size_t n, Work&& work) {
 }
 
 // Lines in text[begin, end): newlines, plus one for a last line without one.
+// Eight bytes at a time (a memchr call per 30-byte line costs more than the
+// count): a byte of x = word ^ "\n\n..." is zero exactly when its high bit
+// stays clear in ((x & 0x7f..) + 0x7f..) | x.
 std::size_t count_lines(std::string_view text, std::size_t begin, std::size_t end) {
-  std::size_t lines = 0;
+  constexpr std::uint64_t kNewlines = 0x0a0a0a0a0a0a0a0aull;
+  constexpr std::uint64_t kLow7 = 0x7f7f7f7f7f7f7f7full;
   const char* p = text.data() + begin;
   const char* const stop = text.data() + end;
-  while (p < stop) {
-    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(stop - p));
-    ++lines;
-    if (!nl) break;
-    p = static_cast<const char*>(nl) + 1;
+  std::size_t lines = 0;
+  for (; stop - p >= 8; p += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, p, 8);
+    const std::uint64_t x = word ^ kNewlines;
+    const std::uint64_t not_zero = ((x & kLow7) + kLow7) | x;
+    lines += static_cast<std::size_t>(std::popcount(~not_zero & ~kLow7));
   }
+  for (; p < stop; ++p) lines += *p == '\n' ? 1 : 0;
+  if (end > begin && text[end - 1] != '\n') ++lines;
   return lines;
 }
 
