@@ -2,16 +2,23 @@
 # (with the tracker, stimulus and store) the session runner.
 find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs saliency)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 
 persuade_module(protocols
   SOURCES
     src/check.cpp
     src/mesh_source.cpp
+    src/observer.cpp
+    src/observer_maps.cpp
     src/orders.cpp
+    src/predict.cpp
     src/protocol.cpp
     src/session.cpp
     src/stimuli.cpp
     src/toml_section.cpp
   PUBLIC_DEPS persuade::core persuade::filter
-  PRIVATE_DEPS persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS persuade::analysis persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json
+    opencv_core opencv_imgproc opencv_imgcodecs opencv_saliency)
+# OpenCV (image saliency of the virtual observers) stays out of the public headers.
+target_include_directories(persuade_protocols SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "persuade/core/atomic_output.hpp"
@@ -10,6 +12,7 @@
 #include "persuade/core/version.hpp"
 #include "persuade/filter/persuasion.hpp"
 #include "persuade/filter/roi.hpp"
+#include "persuade/filter/saliency.hpp"
 #include "persuade/protocols/mesh_source.hpp"
 #include "persuade/stimulus/image.hpp"
 #include "persuade/stimulus/renderer.hpp"
@@ -39,7 +42,8 @@ std::string image_params(const Protocol& p, const ImageId& id, const std::string
      << "mesh=" << mesh_identity << '\n'
      << "camera=" << camera.to_string() << '\n'
      << "style=" << style << '\n'
-     << "background=" << kBackgroundGray << '\n';
+     << "background=" << kBackgroundGray << '\n'
+     << "mesh_saliency=lee2005 16-bit max-normalised\n";
   if (set) {
     for (const auto& r : set->regions)
       os << "region." << r.name << '=' << r.roi.to_string() << '\n';
@@ -58,6 +62,11 @@ std::string image_params(const Protocol& p, const ImageId& id, const std::string
 bool files_intact(const StimulusManifest& m, const StimulusImage& img) {
   std::error_code ec;
   if (!fs::exists(m.path_of(img.file), ec) || sha256_file_hex(m.path_of(img.file)) != img.sha256) {
+    return false;
+  }
+  if (!img.saliency_file.empty() &&
+      (!fs::exists(m.path_of(img.saliency_file), ec) ||
+       sha256_file_hex(m.path_of(img.saliency_file)) != img.saliency_sha256)) {
     return false;
   }
   for (const auto& [region, mask] : img.masks) {
@@ -93,6 +102,35 @@ CameraSpec camera_with_planes(const CameraSpec& camera, const filter::Mesh& mesh
   return c;
 }
 
+// The mesh saliency of the visible surface (Lee et al. 2005, per vertex,
+// divided by its maximum) rendered through the stimulus camera as a 16-bit
+// grey PNG (0 = background): what a virtual observer sees of the geometry.
+void write_mesh_saliency(stimulus::Renderer& renderer, int handle, const filter::Mesh& mesh,
+                         const stimulus::RenderOptions& options, const StimulusManifest& manifest,
+                         StimulusImage& img) {
+  const auto saliency = filter::mesh_saliency(mesh).saliency;
+  const double peak = saliency.size() > 0 ? saliency.maxCoeff() : 0.0;
+  std::vector<float> values(static_cast<std::size_t>(saliency.size()));
+  for (Eigen::Index i = 0; i < saliency.size(); ++i)
+    values[static_cast<std::size_t>(i)] = peak > 0 ? static_cast<float>(saliency[i] / peak) : 0.0f;
+  const auto pixels = renderer.render_vertex_values(handle, options, values);
+  cv::Mat grey(options.camera.height, options.camera.width, CV_16UC1);
+  for (int y = 0; y < grey.rows; ++y) {
+    for (int x = 0; x < grey.cols; ++x) {
+      const float v = pixels[static_cast<std::size_t>(y) * grey.cols + x];
+      grey.at<std::uint16_t>(y, x) =
+          std::isnan(v) ? 0 : static_cast<std::uint16_t>(std::lround(1 + 65534.0 * v));
+    }
+  }
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", grey, png)) throw RunError("cannot encode the mesh-saliency image");
+  img.saliency_file = file_stem(img.id) + ".saliency.png";
+  write_file_atomically(manifest.path_of(img.saliency_file),
+                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  img.saliency_sha256 = sha256_file_hex(manifest.path_of(img.saliency_file));
+  img.saliency_max = peak;
+}
+
 // Renders `mesh` once per region (each pass yields that region's mask) and
 // writes the colour image and every mask.
 StimulusImage render_and_write(
@@ -120,6 +158,7 @@ StimulusImage render_and_write(
     img.masks[name] = mask;
   }
   if (color.empty()) color = renderer.render(handle, options).color;
+  write_mesh_saliency(renderer, handle, mesh, options, manifest, img);
   stimulus::write_png(manifest.path_of(img.file), color);
   img.sha256 = sha256_file_hex(manifest.path_of(img.file));
   img.width = color.width;
@@ -179,6 +218,10 @@ json image_json(const StimulusImage& img) {
           {"width", img.width},
           {"height", img.height},
           {"masks", masks},
+          {"saliency",
+           {{"file", img.saliency_file},
+            {"sha256", img.saliency_sha256},
+            {"max", img.saliency_max}}},
           {"params", img.params},
           {"params_hash", img.params_hash},
           {"vertices_involved", img.vertices_involved},
@@ -230,6 +273,12 @@ StimulusManifest read_manifest(const fs::path& directory) {
       for (const auto& [name, mj] : j.at("masks").items()) {
         img.masks[name] = {mj.at("file").get<std::string>(), mj.at("sha256").get<std::string>(),
                            mj.at("pixels").get<std::int64_t>()};
+      }
+      if (j.contains("saliency")) {
+        const auto& sj = j.at("saliency");
+        img.saliency_file = sj.at("file").get<std::string>();
+        img.saliency_sha256 = sj.at("sha256").get<std::string>();
+        img.saliency_max = sj.at("max").get<double>();
       }
       img.params = j.at("params").get<std::string>();
       img.params_hash = j.at("params_hash").get<std::string>();

@@ -103,6 +103,23 @@ out vec4 color;
 void main() { color = vec4(roi_value >= 0.5 ? 1.0 : 0.0, 1.0, 0.0, 1.0); }
 )";
 
+// Single-sample pass of a per-vertex value v in [0, 1] (attribute 2),
+// interpolated and quantised to 16 bits: red = high byte, green = low byte,
+// blue = covered.
+constexpr const char* kValueFragment = R"(#version 330 core
+in vec3 eye_position;
+in vec3 eye_normal;
+in float roi_value;
+in vec2 contour_value;
+in float n_dot_v;
+out vec4 color;
+void main() {
+  float q = floor(clamp(roi_value, 0.0, 1.0) * 65535.0 + 0.5);
+  float hi = floor(q / 256.0);
+  color = vec4(hi / 255.0, (q - 256.0 * hi) / 255.0, 1.0, 1.0);
+}
+)";
+
 struct GpuMesh {
   filter::Mesh mesh;  // kept for contour data and ROI checks
   gl::VertexArray vao;
@@ -216,7 +233,7 @@ void choose_clip_planes(const CameraSpec& camera, const Vec3& center, double rad
 
 struct Renderer::Impl {
   std::unique_ptr<GlContext> context;
-  gl::Program shade_program, mask_program;
+  gl::Program shade_program, mask_program, value_program;
   std::vector<std::unique_ptr<GpuMesh>> meshes;
   Targets targets;
   int max_samples = 1;
@@ -327,12 +344,15 @@ struct Renderer::Impl {
 
   RenderResult render(GpuMesh& g, const RenderOptions& o, const VertexSelection* roi_vertices,
                       const RoiSpec* screen_roi);
+  std::vector<float> render_values(GpuMesh& g, const RenderOptions& o,
+                                   std::span<const float> values);
 };
 
 Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>()) {
   impl_->context = create_offscreen_context(backend);
   impl_->shade_program.reset(gl::build_program(kVertexShader, kShadeFragment));
   impl_->mask_program.reset(gl::build_program(kVertexShader, kMaskFragment));
+  impl_->value_program.reset(gl::build_program(kVertexShader, kValueFragment));
   glGetIntegerv(GL_MAX_SAMPLES, &impl_->max_samples);
   gl::check_error("renderer setup");
 }
@@ -406,6 +426,62 @@ RenderResult Renderer::render(int mesh_handle, const RenderOptions& options,
   }
   impl_->context->make_current();
   return impl_->render(*impl_->meshes[std::size_t(mesh_handle)], options, roi_vertices, screen_roi);
+}
+
+std::vector<float> Renderer::render_vertex_values(int mesh_handle, const RenderOptions& options,
+                                                 std::span<const float> values) {
+  if (mesh_handle < 0 || std::size_t(mesh_handle) >= impl_->meshes.size()) {
+    throw RunError("render: invalid mesh handle " + std::to_string(mesh_handle));
+  }
+  impl_->context->make_current();
+  return impl_->render_values(*impl_->meshes[std::size_t(mesh_handle)], options, values);
+}
+
+std::vector<float> Renderer::Impl::render_values(GpuMesh& g, const RenderOptions& o,
+                                                 std::span<const float> values) {
+  if (values.size() != std::size_t(g.mesh.vertex_count())) {
+    throw RunError("render: " + std::to_string(values.size()) + " vertex values for " +
+                   std::to_string(g.mesh.vertex_count()) + " vertices");
+  }
+  const int width = o.camera.width, height = o.camera.height;
+  ensure_targets(width, height, std::clamp(o.msaa_samples, 1, std::max(1, max_samples)));
+  double near_z = 0, far_z = 0;
+  choose_clip_planes(o.camera, g.center, g.radius, near_z, far_z);
+  glBindVertexArray(g.vao.get());
+  upload_floats(g.roi.get(), std::vector<float>(values.begin(), values.end()), GL_STREAM_DRAW);
+  attribute(2, g.roi.get(), 1);
+  glDisableVertexAttribArray(3);
+  glVertexAttrib2f(3, 0.0f, 0.0f);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
+  glViewport(0, 0, width, height);
+  glBindFramebuffer(GL_FRAMEBUFFER, targets.mask_fbo.get());
+  glDisable(GL_MULTISAMPLE);
+  glClearColor(0, 0, 0, 0);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  set_common_uniforms(value_program.get(), o, near_z, far_z);
+  glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+  gl::check_error("render vertex values");
+  const auto pixel_count = std::size_t(width) * std::size_t(height);
+  std::vector<std::uint8_t> rgba(pixel_count * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.mask_fbo.get());
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  std::vector<float> out(pixel_count, std::numeric_limits<float>::quiet_NaN());
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
+    for (int x = 0; x < width; ++x) {
+      if (src[4 * x + 2] <= 127) continue;
+      out[std::size_t(y) * std::size_t(width) + std::size_t(x)] =
+          float(256 * src[4 * x] + src[4 * x + 1]) / 65535.0f;
+    }
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindVertexArray(0);
+  return out;
 }
 
 RenderResult Renderer::render(const filter::Mesh& mesh, const RenderOptions& options,

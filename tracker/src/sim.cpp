@@ -160,6 +160,8 @@ ScreenPoint VirtualEye::tracker_space_of(ScreenPoint gaze) const {
 }
 
 std::optional<ScreenPoint> VirtualEye::sample(ScreenPoint gaze) {
+  // NaN gaze: the eye is closed (a blink); the tracker loses the pupil.
+  if (!std::isfinite(gaze.x_px) || !std::isfinite(gaze.y_px)) return std::nullopt;
   if (loss_probability_ > 0 && uniform_(rng_) < loss_probability_) return std::nullopt;
   if (noise_px_ > 0) {
     gaze.x_px += noise_px_ * normal_(rng_);
@@ -181,7 +183,8 @@ void VirtualEye::command(std::uint8_t byte, ScreenPoint gaze) {
     selected_ = byte - commands_.select_point_base;
     return;
   }
-  if (byte == commands_.accept_point && selected_ >= 0) {
+  if (byte == commands_.accept_point && selected_ >= 0 && std::isfinite(gaze.x_px) &&
+      std::isfinite(gaze.y_px)) {
     // The tracker averages a short burst of camera samples.
     ScreenPoint sum{};
     const int n = 10;

@@ -10,6 +10,10 @@
 //   DIR/<set>-persuasion-<region>.png
 //   DIR/<set>-<...>.mask-<region>.png     ROI mask of every region on every
 //                                         study image (255 = visible ROI)
+//   DIR/<...>.saliency.png                mesh saliency of the visible surface
+//                                         (16-bit grey: 0 = background, else
+//                                         1 + 65534 x saliency / max), for the
+//                                         virtual observers (observer.hpp)
 //   DIR/filler-<name>.png
 #include <cstdint>
 #include <filesystem>
@@ -34,6 +38,9 @@ struct StimulusImage {
   std::string sha256;
   int width = 0, height = 0;
   std::map<std::string, RegionMask> masks;  ///< region name -> mask (study images)
+  std::string saliency_file;                ///< mesh-saliency image; empty for image fillers
+  std::string saliency_sha256;
+  double saliency_max = 0;  ///< the mesh's maximum saliency (the image's 65535)
   std::string params;                       ///< canonical parameter text the image was built from
   std::string params_hash;                  ///< sha256 of params
   // Filter report (filtered images only).

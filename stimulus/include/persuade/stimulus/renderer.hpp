@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -136,6 +137,13 @@ class Renderer {
   RenderResult render(int mesh_handle, const RenderOptions& options,
                       const VertexSelection* roi_vertices = nullptr,
                       const RoiSpec* screen_roi = nullptr);
+  /// A per-vertex value (#V entries in [0, 1], clamped) interpolated over
+  /// the visible surface at pixel centres (single-sample, same camera and
+  /// clip planes as render()), quantised to 1/65535: width x height values,
+  /// row-major from the top-left, NaN where no surface covers the pixel.
+  /// Used for the mesh-saliency image of a stimulus.
+  std::vector<float> render_vertex_values(int mesh_handle, const RenderOptions& options,
+                                          std::span<const float> values);
   /// upload() + render() for one-off images.
   RenderResult render(const filter::Mesh& mesh, const RenderOptions& options,
                       const VertexSelection* roi_vertices = nullptr,

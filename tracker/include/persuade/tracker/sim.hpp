@@ -23,7 +23,9 @@
 
 namespace persuade::tracker {
 
-/// Where the eye looks (screen pixels) at a device time.
+/// Where the eye looks (screen pixels) at a device time. NaN coordinates
+/// mean the eye is closed (a blink): the sim: tracker reports track loss and
+/// its 5-point calibration ignores an accept then.
 /// Thread safety: gaze_at may be called from the tracker's thread while the
 /// owner changes the source from another; implementations lock as needed.
 class GazeSource {

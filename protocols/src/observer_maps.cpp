@@ -1,0 +1,129 @@
+// Attention maps of a stimulus: image saliency (OpenCV contrib) of the
+// rendered pixels and the rendered mesh saliency of the visible surface.
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/saliency.hpp>
+
+#include "persuade/core/error.hpp"
+#include "persuade/protocols/observer.hpp"
+
+namespace persuade::protocols {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Scales a float map so that its maximum is 1 (all-zero maps stay zero).
+void normalise_to_max(cv::Mat& map) {
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(map, &lo, &hi);
+  if (hi > 0) map /= hi;
+}
+
+std::vector<float> to_vector(const cv::Mat& map) {
+  cv::Mat contiguous = map.isContinuous() ? map : map.clone();
+  return {contiguous.ptr<float>(0), contiguous.ptr<float>(0) + contiguous.total()};
+}
+
+// Blurs at full resolution (the spread of attention, in stimulus pixels),
+// then averages into grid cells.
+cv::Mat to_grid(const cv::Mat& full, cv::Size grid, double blur_sd_px) {
+  cv::Mat blurred;
+  // Blurring a quarter-resolution copy is equivalent for these smooth maps
+  // and 16 times cheaper.
+  cv::Mat small;
+  cv::resize(full, small, cv::Size(std::max(1, full.cols / 4), std::max(1, full.rows / 4)), 0, 0,
+             cv::INTER_AREA);
+  cv::GaussianBlur(small, blurred, cv::Size(0, 0), std::max(0.5, blur_sd_px / 4));
+  cv::Mat out;
+  cv::resize(blurred, out, grid, 0, 0, cv::INTER_AREA);
+  normalise_to_max(out);
+  return out;
+}
+
+cv::Mat image_saliency(const cv::Mat& grey) {
+  // Spectral residual (Hou & Zhang 2007): OpenCV computes it on a 64 x 64
+  // copy and returns it at the input size.
+  cv::Mat spectral;
+  auto sr = cv::saliency::StaticSaliencySpectralResidual::create();
+  if (!sr->computeSaliency(grey, spectral)) throw RunError("spectral-residual saliency failed");
+  spectral.convertTo(spectral, CV_32F);
+  normalise_to_max(spectral);
+  // Fine-grained static saliency (Montabone & Soto 2010) on a 320-pixel-wide
+  // copy: centre-surround differences at several scales.
+  const double scale = std::min(1.0, 320.0 / grey.cols);
+  cv::Mat small;
+  cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::Mat fine;
+  auto fg = cv::saliency::StaticSaliencyFineGrained::create();
+  if (!fg->computeSaliency(small, fine)) throw RunError("fine-grained saliency failed");
+  fine.convertTo(fine, CV_32F);
+  cv::resize(fine, fine, grey.size(), 0, 0, cv::INTER_LINEAR);
+  normalise_to_max(fine);
+  return 0.5 * spectral + 0.5 * fine;
+}
+
+}  // namespace
+
+fs::path mesh_saliency_path(const fs::path& stimulus_png) {
+  fs::path p = stimulus_png;
+  p.replace_extension(".saliency.png");
+  return p;
+}
+
+AttentionMaps compute_attention_maps(const fs::path& stimulus_png, double cell_px,
+                                     double blur_sd_px) {
+  if (!(cell_px >= 1)) throw InputError("attention maps: cell size must be at least 1 px");
+  const cv::Mat grey = cv::imread(stimulus_png.string(), cv::IMREAD_GRAYSCALE);
+  if (grey.empty())
+    throw InputError(SourceLocation{stimulus_png.string(), {}, {}}, "cannot read image");
+  AttentionMaps maps;
+  maps.image_width = grey.cols;
+  maps.image_height = grey.rows;
+  maps.cell_px = cell_px;
+  maps.grid_width = std::max(1, static_cast<int>(std::ceil(grey.cols / cell_px)));
+  maps.grid_height = std::max(1, static_cast<int>(std::ceil(grey.rows / cell_px)));
+  const cv::Size grid(maps.grid_width, maps.grid_height);
+  maps.image_saliency = to_vector(to_grid(image_saliency(grey), grid, blur_sd_px));
+
+  const fs::path mesh_file = mesh_saliency_path(stimulus_png);
+  std::error_code ec;
+  if (fs::exists(mesh_file, ec)) {
+    cv::Mat mesh = cv::imread(mesh_file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+    if (mesh.empty())
+      throw InputError(SourceLocation{mesh_file.string(), {}, {}}, "cannot read image");
+    if (mesh.size() != grey.size()) {
+      throw InputError(SourceLocation{mesh_file.string(), {}, {}},
+                       "mesh-saliency image is " + std::to_string(mesh.cols) + "x" +
+                           std::to_string(mesh.rows) + ", the stimulus " +
+                           std::to_string(grey.cols) + "x" + std::to_string(grey.rows));
+    }
+    mesh.convertTo(mesh, CV_32F);
+    maps.mesh_saliency = to_vector(to_grid(mesh, grid, blur_sd_px));
+  }
+  return maps;
+}
+
+std::shared_ptr<const AttentionMaps> AttentionMapCache::get(const fs::path& stimulus_png) {
+  std::error_code ec;
+  const auto size = fs::file_size(stimulus_png, ec);
+  const auto stamp = fs::last_write_time(stimulus_png, ec).time_since_epoch().count();
+  const auto mesh_stamp =
+      fs::last_write_time(mesh_saliency_path(stimulus_png), ec).time_since_epoch().count();
+  const std::string key = stimulus_png.string() + "|" + std::to_string(size) + "|" +
+                          std::to_string(stamp) + "|" + std::to_string(mesh_stamp);
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [k, maps] : entries_) {
+      if (k == key) return maps;
+    }
+  }
+  auto maps = std::make_shared<const AttentionMaps>(compute_attention_maps(stimulus_png));
+  std::lock_guard lock(mutex_);
+  entries_.emplace_back(key, maps);
+  return maps;
+}
+
+}  // namespace persuade::protocols

@@ -1,0 +1,12 @@
+# Virtual observers (protocols/observer.hpp) and `persuade predict`.
+find_package(nlohmann_json REQUIRED)
+persuade_test(protocols_observer_tests
+  SOURCES observer_test.cpp validation_test.cpp predict_test.cpp
+  LIBS persuade::protocols persuade::analysis persuade::stimulus persuade::tracker
+  LABELS protocols)
+
+# The CLI on a reduced protocol: builds stimuli through EGL.
+persuade_test(protocols_predict_cli_tests
+  SOURCES predict_cli_test.cpp
+  LIBS persuade::filter persuade::stimulus nlohmann_json::nlohmann_json
+  LABELS "protocols;gl")
