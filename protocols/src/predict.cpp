@@ -96,6 +96,10 @@ void summarise(CellPrediction& cell) {
     cell.ci_low = cell.ci_high = kNaN;
     return;
   }
+  if (std::all_of(v.begin(), v.end(), [&](double x) { return x == v.front(); })) {
+    cell.mean_percent = cell.ci_low = cell.ci_high = v.front();  // no spread: a point interval
+    return;
+  }
   const auto r = analysis::one_sample_t_test(v, 0.0);
   cell.mean_percent = r.mean1;
   cell.ci_low = r.ci_low;
@@ -121,6 +125,17 @@ ContrastPrediction contrast(const CellPrediction& a, const CellPrediction& b,
     c.n_required = kNaN;
     return c;
   }
+  bool constant = true;
+  for (std::size_t i = 1; i < xa.size(); ++i) constant = constant && xa[i] - xb[i] == xa[0] - xb[0];
+  if (constant) {
+    // Every observer shows the same difference: no spread to test against.
+    c.mean_diff = c.ci_low = c.ci_high = xa[0] - xb[0];
+    c.t = kNaN;
+    c.p = c.mean_diff != 0 ? 0.0 : 1.0;
+    c.d_z = kNaN;
+    c.n_required = c.mean_diff != 0 ? 2.0 : kInf;
+    return c;
+  }
   const auto r = analysis::paired_t_test(xa, xb);
   c.mean_diff = r.mean_diff;
   c.ci_low = r.ci_low;
@@ -128,10 +143,7 @@ ContrastPrediction contrast(const CellPrediction& a, const CellPrediction& b,
   c.t = r.t;
   c.p = r.p;
   c.d_z = r.cohen_d;
-  if (!std::isfinite(c.d_z)) {
-    // Identical differences for everyone: any study of 2 finds it (or none).
-    c.n_required = c.mean_diff != 0 ? 2.0 : kInf;
-  } else if (std::fabs(c.d_z) < 1e-9) {
+  if (std::fabs(c.d_z) < 1e-9) {
     c.n_required = kInf;
   } else {
     try {
@@ -197,6 +209,7 @@ PredictResult predict_attention(const Protocol& protocol, const StimulusManifest
   for (const auto& id : protocol_images(protocol))
     if (!id.is_filler()) ids.push_back(id);
   progress.stage("computing saliency maps", static_cast<std::int64_t>(ids.size()));
+  for (const auto& id : ids) require_image(manifest, id);  // fail before any work
   std::vector<StudyImage> study(ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const StimulusImage& img = require_image(manifest, ids[i]);
@@ -328,7 +341,8 @@ SweepSpec parse_sweep(std::string_view text) {
   SweepSpec spec;
   spec.parameter = std::string(trim(text.substr(0, eq)));
   if (spec.parameter != "lambda-plus") {
-    const std::string hint = nearest(spec.parameter, {"lambda-plus"});
+    std::string hint = nearest(spec.parameter, {"lambda-plus"});
+    if (hint.empty() && spec.parameter.find("lambda") != std::string::npos) hint = "lambda-plus";
     fail("unknown parameter '" + spec.parameter + "'" +
          (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)") +
          "; only lambda-plus can be swept");

@@ -84,8 +84,8 @@ struct ObserverParams {
   double blink_rate_per_min = 12;
   double blink_mean_ms = 150;
   // Targets (calibration, validation, fixation crosses).
-  double target_error_deg = 0.15;              ///< landing error SD per axis, per target
-  double calibration_drift_deg_per_min = 0.1;  ///< slow systematic drift of all gaze
+  double target_error_deg = 0.2;               ///< landing error SD per axis, per target
+  double calibration_drift_deg_per_min = 0.3;  ///< slow systematic drift of all gaze
   double click_after_ms = 900;                 ///< click this long after a target/cross appears
   // Where to look on a stimulus.
   double image_saliency_weight = 0.5;
