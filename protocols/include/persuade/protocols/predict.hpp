@@ -2,8 +2,11 @@
 // `persuade predict`: virtual observers (observer.hpp) on a protocol's
 // stimuli, analysed the way the study is (docs/observers.md).
 //
-// Per observer and study image: the fixation cross, then the image for the
-// protocol's stimulus_ms; gaze sampled at the protocol tracker's rate (no
+// Per observer and study image (a fresh observer per trial with the
+// subject's parameters and a per-position seed, so trials are independent
+// and an image's prediction never depends on the other images or the
+// labels): the fixation cross, then the image for the protocol's
+// stimulus_ms; gaze sampled at the protocol tracker's rate (no
 // tracker, no presenter, a perfect calibration: the observers' slow
 // calibration drift is switched off); the paper's fixation detector; the
 // duration-weighted ROI fixation share against each region's mask
