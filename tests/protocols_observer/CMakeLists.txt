@@ -7,6 +7,6 @@ persuade_test(protocols_observer_tests
 
 # The CLI on a reduced protocol: builds stimuli through EGL.
 persuade_test(protocols_predict_cli_tests
-  SOURCES predict_cli_test.cpp
+  SOURCES predict_cli_test.cpp vertex_values_test.cpp
   LIBS persuade::filter persuade::stimulus nlohmann_json::nlohmann_json
   LABELS "protocols;gl")
