@@ -15,6 +15,7 @@
 #include "persuade/filter/mesh_io.hpp"
 #include "persuade/filter/persuasion.hpp"
 #include "persuade/filter/saliency.hpp"
+#include "persuade/protocols/region_file.hpp"
 
 namespace persuade::app {
 namespace {
@@ -77,9 +78,16 @@ SaliencyReport roi_saliency(const filter::Mesh& mesh, const filter::Vertices& fi
 
 void run_filter(const FilterArgs& a) {
   std::vector<RoiSpec> regions;
-  for (const auto& text : a.rois) regions.push_back(RoiSpec::parse(text));
+  std::optional<CameraSpec> region_camera;  // from an @REGION.toml argument
+  for (const auto& text : a.rois) {
+    regions.push_back(protocols::parse_roi_argument(text, {}, &region_camera));
+  }
   filter::RoiOptions roi;
-  if (!a.camera.empty()) roi.camera = CameraSpec::parse(a.camera);
+  if (!a.camera.empty()) {
+    roi.camera = CameraSpec::parse(a.camera);
+  } else if (region_camera) {
+    roi.camera = region_camera;
+  }
   roi.source_name = a.input;
   filter::PersuasionOptions options;
   options.method = filter::parse_filter_method(a.method);
@@ -152,8 +160,8 @@ void register_filter_commands(CLI::App& root) {
   cmd->add_option("-o,--output", args->output, "Output mesh; PLY keeps delta_c and dist")
       ->required();
   cmd->add_option("--roi", args->rois,
-                  "Region: sphere:x,y,z,r | circle:u,v,r | rect:u0,v0,u1,v1 | vertices:FILE "
-                  "(repeatable; nearest region wins)")
+                  "Region: sphere:x,y,z,r | circle:u,v,r | rect:u0,v0,u1,v1 | vertices:FILE | "
+                  "@REGION.toml from persuade select (repeatable; nearest region wins)")
       ->required();
   cmd->add_option("--camera", args->camera,
                   "eye=x,y,z;target=x,y,z;up=x,y,z;fov=deg;size=WxH (for circle/rect)");

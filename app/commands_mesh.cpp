@@ -1,4 +1,4 @@
-// persuade mesh golfball|relief|creatures|subdivide: procedural meshes and
+// persuade mesh golfball|relief|creatures|torusknot|vase|terrain|subdivide: procedural meshes and
 // subdivision (docs/meshes.md).
 #include <iostream>
 #include <string>
@@ -63,6 +63,12 @@ void register_mesh_commands(CLI::App& root) {
                 [](std::int64_t n) { return filter::relief({.min_vertices = n}); });
   add_generator(group, "creatures", "A row of three similar bumpy creatures", 30726,
                 [](std::int64_t n) { return filter::creatures({.min_vertices = n}); });
+  add_generator(group, "torusknot", "A (2,3) torus knot (filler scene)", 20000,
+                [](std::int64_t n) { return filter::torus_knot({.min_vertices = n}); });
+  add_generator(group, "vase", "A fluted vase of revolution (filler scene)", 20000,
+                [](std::int64_t n) { return filter::vase({.min_vertices = n}); });
+  add_generator(group, "terrain", "A patch of rolling hills (filler scene)", 20000,
+                [](std::int64_t n) { return filter::terrain({.min_vertices = n}); });
 
   auto* sub =
       group->add_subcommand("subdivide", "Subdivide a mesh until it has at least --to vertices");

@@ -1,5 +1,6 @@
 // persuade render / persuade present: wiring only; the work is in
 // persuade::stimulus (image_set.hpp, presenter.hpp).
+#include <algorithm>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -11,8 +12,11 @@
 #include "persuade/core/clock.hpp"
 #include "persuade/core/error.hpp"
 #include "persuade/core/text.hpp"
+#include "persuade/filter/mesh_io.hpp"
+#include "persuade/protocols/region_file.hpp"
 #include "persuade/stimulus/image_set.hpp"
 #include "persuade/stimulus/presenter.hpp"
+#include "persuade/stimulus/region_selector.hpp"
 
 namespace persuade::app {
 namespace {
@@ -68,7 +72,7 @@ void register_render(CLI::App& root) {
   cmd->add_option("--camera", args->camera,
                   "Camera spec eye=..;target=..;up=..;fov=..;size=WxH[;ortho=H]");
   cmd->add_option("--roi", args->roi,
-                  "ROI: sphere:x,y,z,r | circle:u,v,r | rect:u0,v0,u1,v1 | vertices:FILE | "
+                  "ROI: sphere:x,y,z,r | circle:u,v,r | rect:u0,v0,u1,v1 | vertices:FILE | @REGION.toml | "
                   "attribute:NAME<VALUE");
   cmd->add_option("--roi-mask", args->masks, "ROI mask PNG, one per input (with --roi)");
   cmd->add_option("--background", args->background,
@@ -90,7 +94,16 @@ void register_render(CLI::App& root) {
       parse_size(args->size, job.width, job.height);
       job.size_given = true;
     }
-    if (!args->roi.empty()) job.roi = stimulus::RoiArgument::parse(args->roi);
+    if (!args->roi.empty() && args->roi.front() == '@') {
+      std::optional<CameraSpec> region_camera;
+      stimulus::RoiArgument roi;
+      roi.spec = protocols::parse_roi_argument(args->roi, {}, &region_camera);
+      roi.text = args->roi;
+      job.roi = roi;
+      if (args->camera.empty()) job.camera = region_camera;
+    } else if (!args->roi.empty()) {
+      job.roi = stimulus::RoiArgument::parse(args->roi);
+    }
     job.options.background_gray = !args->background.empty() ? parse_gray(args->background)
                                   : job.options.style == stimulus::RenderStyle::lambert ? 0.5
                                                                                         : 1.0;
@@ -220,11 +233,97 @@ void register_present(CLI::App& root) {
   });
 }
 
+stimulus::SelectTool parse_select_tool(const std::string& name) {
+  if (name == "circle") return stimulus::SelectTool::circle;
+  if (name == "rect") return stimulus::SelectTool::rect;
+  if (name == "sphere") return stimulus::SelectTool::sphere;
+  if (name == "view") return stimulus::SelectTool::view;
+  std::string message =
+      "--tool: unknown tool '" + name + "' (expected circle, rect, sphere or view";
+  const std::string hint = text::nearest(name, {"circle", "rect", "sphere", "view"});
+  if (!hint.empty()) message += "; did you mean '" + hint + "'?";
+  throw InputError(message + ")");
+}
+
+void register_select(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "select", "Select a region of interest on a mesh interactively (brush, rectangle, sphere)");
+  struct Args {
+    std::string input, output, camera, tool = "circle";
+    double brush_px = 20, sphere_radius = 0;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("mesh", args->input, "Mesh file (PLY, OBJ, OFF, STL)")->required();
+  cmd->add_option("-o,--output", args->output, "Region file REGION.toml (+ REGION.vertices)")
+      ->required();
+  cmd->add_option("--camera", args->camera,
+                  "Initial camera eye=..;target=..;up=..;fov=..;size=WxH (the window size)");
+  cmd->add_option("--tool", args->tool,
+                  "Initial tool: circle | rect | sphere | view (default circle)");
+  cmd->add_option("--brush", args->brush_px, "Circle brush radius in pixels (default 20)");
+  cmd->add_option("--sphere-radius", args->sphere_radius,
+                  "Sphere tool radius in mesh units (default 5 % of the bbox diagonal)");
+  cmd->add_flag("--json", args->json, "Print one JSON object on stdout");
+  cmd->callback([args] {
+    stimulus::RegionSelectorOptions options;
+    options.tool = parse_select_tool(args->tool);
+    if (!(args->brush_px >= 1 && args->brush_px <= 2000))
+      throw InputError("--brush: expected 1..2000 pixels");
+    if (!(args->sphere_radius >= 0)) throw InputError("--sphere-radius: must not be negative");
+    options.brush_radius_px = args->brush_px;
+    options.sphere_radius = args->sphere_radius;
+    const filter::Mesh mesh = filter::read_mesh(args->input);
+    if (!args->camera.empty()) {
+      options.camera = CameraSpec::parse(args->camera);
+    } else {
+      // Default view: the whole mesh from +z, like `persuade render`.
+      Vec3 centre;
+      double radius = 0;
+      stimulus::bounding_sphere(mesh.V, centre, radius);
+      options.camera.target = centre;
+      options.camera.eye = centre + Vec3{0, 0, 2.8 * std::max(radius, 1e-9)};
+      options.camera.fov_deg = 45;
+      options.camera.width = 1024;
+      options.camera.height = 768;
+    }
+    options.title = "persuade select " + args->input;
+    stimulus::RegionSelectionResult result;
+    try {
+      result = stimulus::run_region_selector(mesh, options);
+    } catch (const InputError& e) {  // e.g. the camera sees nothing: name the mesh
+      if (!e.location().file.empty()) throw;
+      throw InputError(SourceLocation{args->input, {}, {}}, e.message());
+    }
+    if (!result.saved) {
+      if (args->json)
+        print_json({{"saved", false}});
+      else
+        std::cout << "not saved (Escape)\n";
+      throw ExitRequest{1};
+    }
+    if (result.count() == 0) throw InputError("nothing selected; " + args->output + " not written");
+    protocols::write_region_file(args->output, args->input, result.camera, result.vertices,
+                                 result.sphere);
+    if (args->json) {
+      print_json({{"saved", true},
+                  {"output", args->output},
+                  {"camera", result.camera.to_string()},
+                  {"selected_vertices", result.count()},
+                  {"roi", result.sphere ? result.sphere->to_string() : "vertices"}});
+    } else {
+      std::cout << "wrote " << args->output << ": " << result.count() << " vertices, camera "
+                << result.camera.to_string() << '\n';
+    }
+  });
+}
+
 }  // namespace
 
 void register_stimulus_commands(CLI::App& root) {
   register_render(root);
   register_present(root);
+  register_select(root);
 }
 
 }  // namespace persuade::app

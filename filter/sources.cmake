@@ -19,3 +19,4 @@ list(APPEND FILTER_SOURCES src/saliency_reference.cpp)
 set_source_files_properties(src/saliency.cpp src/saliency_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # The bilateral kernel needs -O3 for GCC to vectorise its omp-simd reductions (gathers, exp).
 set_source_files_properties(src/bilateral.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+list(APPEND FILTER_SOURCES src/procedural_scenes.cpp)

@@ -10,6 +10,7 @@ persuade_module(protocols
     src/mesh_source.cpp
     src/orders.cpp
     src/protocol.cpp
+    src/region_file.cpp
     src/session.cpp
     src/stimuli.cpp
     src/toml_section.cpp

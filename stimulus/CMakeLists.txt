@@ -18,6 +18,7 @@ persuade_module(stimulus
     src/image.cpp
     src/image_set.cpp
     src/presenter.cpp
+    src/region_selector.cpp
     src/renderer.cpp
     src/roi_selection.cpp
   PUBLIC_DEPS persuade::core Eigen3::Eigen

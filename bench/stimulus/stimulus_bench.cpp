@@ -1,14 +1,22 @@
-// Stimulus benchmarks, printed as figures:
-//   1. offscreen render (EGL, llvmpipe) of a 100 K-triangle mesh at 1280x1024,
-//      Lambert and contours, median of repeated renders of an uploaded mesh
-//      (and, as the baseline in the same run, the same frame at 640x512);
+// Stimulus benchmarks, printed as figures, each against a baseline measured
+// in the same run (the machine is shared, so absolute times move with the
+// load; the ratios and the process CPU time per operation move less):
+//   1. offscreen render (EGL, llvmpipe) of a 100 K-triangle mesh at
+//      1280x1024: the default image (4x MSAA, one pass, readback), without
+//      MSAA, with an ROI mask (second single-sample pass) and contours;
+//      baseline: the same frame of a one-triangle mesh (clear + resolve +
+//      readback: the fixed cost of an image);
 //   2. the same for a 650 K-vertex mesh;
-//   3. suggestive-contour precomputation (curvature tensors and derivatives)
-//      for 650 K vertices;
-//   4. presenter frame-interval jitter over 300 frames (needs an X display).
+//   3. suggestive-contour precomputation (curvature tensors and their
+//      derivatives) for 650 K vertices; baseline: area-weighted vertex normals
+//      of the same mesh (one pass over the faces);
+//   4. presenter frame-interval jitter (SD, max) over 300 frames under X;
+//      baseline: the same absolute-deadline pacing with no drawing.
+// Usage: stimulus_bench [--quick]   (--quick: item 1 only)
 // The malloc tunables of app/main.cpp are set here too (llvmpipe is ~4x
 // faster with them).
 #include <malloc.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,10 +24,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <functional>
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include "persuade/core/clock.hpp"
+#include "persuade/filter/normals.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
 #include "persuade/stimulus/presenter.hpp"
 #include "persuade/stimulus/renderer.hpp"
@@ -31,48 +42,124 @@ using namespace persuade;
 using namespace persuade::stimulus;
 using WallClock = std::chrono::steady_clock;
 
-double ms_since(WallClock::time_point start) {
-  return std::chrono::duration<double, std::milli>(WallClock::now() - start).count();
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) / 1e6;
 }
+
+struct Timing {
+  double wall_ms = 0;  ///< median
+  double cpu_ms = 0;   ///< median process CPU time (all threads, llvmpipe's included)
+};
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
 
-double median_render_ms(Renderer& renderer, int handle, RenderStyle style, int width, int height,
-                        int reps, int msaa = 4) {
-  RenderOptions options;
-  options.camera = CameraSpec::parse("eye=2,1.6,3.2;target=0,0,0;up=0,1,0;fov=35");
-  options.camera.width = width;
-  options.camera.height = height;
-  options.style = style;
-  options.msaa_samples = msaa;
-  renderer.render(handle, options);  // warm-up (buffers, contour data)
-  std::vector<double> times;
+Timing time_median(const std::function<void()>& work, int reps) {
+  work();  // warm-up (buffers, shaders, contour data)
+  std::vector<double> wall, cpu;
   for (int i = 0; i < reps; ++i) {
     const auto start = WallClock::now();
-    renderer.render(handle, options);
-    times.push_back(ms_since(start));
+    const double cpu_start = process_cpu_ms();
+    work();
+    cpu.push_back(process_cpu_ms() - cpu_start);
+    wall.push_back(std::chrono::duration<double, std::milli>(WallClock::now() - start).count());
   }
-  return median(times);
+  return {median(wall), median(cpu)};
 }
 
-void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* name) {
+RenderOptions full_frame(RenderStyle style, int msaa) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=2,1.6,3.2;target=0,0,0;up=0,1,0;fov=35");
+  options.camera.width = 1280;
+  options.camera.height = 1024;
+  options.style = style;
+  options.msaa_samples = msaa;
+  return options;
+}
+
+void print_timing(const char* what, const Timing& t, const Timing& baseline) {
+  std::printf("  %-52s %8.1f ms wall, %8.1f ms CPU  (%.2f x baseline CPU)\n", what, t.wall_ms,
+              t.cpu_ms, t.cpu_ms / baseline.cpu_ms);
+}
+
+void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* name, int reps) {
+  // Baseline: a single small triangle in the middle of the same frame.
+  filter::Mesh triangle;
+  triangle.V.resize(3, 3);
+  triangle.V << -0.01, -0.01, 0, 0.01, -0.01, 0, 0, 0.01, 0;
+  triangle.F.resize(1, 3);
+  triangle.F << 0, 1, 2;
+  const int baseline_handle = renderer.upload(triangle);
   const int handle = renderer.upload(mesh);
-  const double full = median_render_ms(renderer, handle, RenderStyle::lambert, 1280, 1024, 9);
-  const double quarter = median_render_ms(renderer, handle, RenderStyle::lambert, 640, 512, 9);
-  const double no_msaa = median_render_ms(renderer, handle, RenderStyle::lambert, 1280, 1024, 9, 1);
-  const double contours = median_render_ms(renderer, handle, RenderStyle::contours, 1280, 1024, 5);
-  std::printf("%s (%lld vertices, %lld triangles):\n", name,
+  const VertexSelection roi(std::size_t(mesh.vertex_count()), 1);
+  const auto frame = [&](int h, RenderStyle style, int msaa, const VertexSelection* sel) {
+    return [&renderer, h, style, msaa, sel] { renderer.render(h, full_frame(style, msaa), sel); };
+  };
+  const Timing baseline =
+      time_median(frame(baseline_handle, RenderStyle::lambert, 4, nullptr), reps);
+  const Timing lambert = time_median(frame(handle, RenderStyle::lambert, 4, nullptr), reps);
+  const Timing no_msaa = time_median(frame(handle, RenderStyle::lambert, 1, nullptr), reps);
+  const Timing with_roi = time_median(frame(handle, RenderStyle::lambert, 4, &roi), reps);
+  const Timing contours = time_median(frame(handle, RenderStyle::contours, 4, nullptr), reps);
+  std::printf("%s (%lld vertices, %lld triangles), 1280x1024, median of %d:\n", name,
               static_cast<long long>(mesh.vertex_count()),
-              static_cast<long long>(mesh.face_count()));
-  std::printf(
-      "  lambert 1280x1024, 4x MSAA + mask pass + readback: %.1f ms (640x512 baseline %.1f ms, "
-      "ratio %.2f)\n",
-      full, quarter, full / quarter);
-  std::printf("  lambert 1280x1024 without MSAA: %.1f ms\n", no_msaa);
-  std::printf("  contours 1280x1024 (per-view kappa_r on the CPU + draw): %.1f ms\n", contours);
+              static_cast<long long>(mesh.face_count()), reps);
+  print_timing("baseline: one-triangle frame (clear+resolve+readback)", baseline, baseline);
+  print_timing("lambert, 4x MSAA (default image)", lambert, baseline);
+  print_timing("lambert, no MSAA", no_msaa, baseline);
+  print_timing("lambert, 4x MSAA + ROI mask pass", with_roi, baseline);
+  print_timing("contours, 4x MSAA (per-view kappa_r on the CPU)", contours, baseline);
+}
+
+void curvature_figures(const filter::Mesh& mesh) {
+  Timing baseline, tensors;
+  baseline = time_median([&] { (void)filter::vertex_normals(mesh.V, mesh.F); }, 3);
+  tensors = time_median([&] { (void)compute_curvature_tensors(mesh); }, 1);
+  std::printf("suggestive-contour precomputation, %lld vertices:\n",
+              static_cast<long long>(mesh.vertex_count()));
+  print_timing("baseline: area-weighted vertex normals", baseline, baseline);
+  print_timing("curvature tensors + derivatives", tensors, baseline);
+}
+
+struct Jitter {
+  double mean_ms = 0, sd_ms = 0, max_ms = 0;
+};
+
+Jitter jitter_of(const std::vector<double>& intervals) {
+  Jitter j;
+  j.mean_ms = std::accumulate(intervals.begin(), intervals.end(), 0.0) / double(intervals.size());
+  double ss = 0;
+  for (double x : intervals) {
+    ss += (x - j.mean_ms) * (x - j.mean_ms);
+    j.max_ms = std::max(j.max_ms, x);
+  }
+  j.sd_ms = std::sqrt(ss / double(intervals.size() - 1));
+  return j;
+}
+
+// The pacing alone: 300 absolute-deadline sleeps at the presenter's period.
+Jitter sleep_pacing_jitter(double period_ms) {
+  std::vector<double> intervals;
+  timespec deadline{};
+  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  auto last = WallClock::now();
+  const auto period_ns = static_cast<long>(period_ms * 1e6);
+  for (int i = 0; i < 300; ++i) {
+    deadline.tv_nsec += period_ns;
+    while (deadline.tv_nsec >= 1'000'000'000) {
+      deadline.tv_nsec -= 1'000'000'000;
+      ++deadline.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
+    const auto now = WallClock::now();
+    intervals.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+    last = now;
+  }
+  return jitter_of(intervals);
 }
 
 void presenter_jitter() {
@@ -92,45 +179,42 @@ void presenter_jitter() {
   for (const auto& f : presenter.frames()) {
     if (f.frame > 0) intervals.push_back(double(f.interval_us) / 1000.0);
   }
-  const double mean =
-      std::accumulate(intervals.begin(), intervals.end(), 0.0) / double(intervals.size());
-  double ss = 0, worst = 0;
-  for (double x : intervals) {
-    ss += (x - mean) * (x - mean);
-    worst = std::max(worst, x);
-  }
+  const Jitter j = jitter_of(intervals);
   const auto timing = presenter.timing();
+  const Jitter base = sleep_pacing_jitter(j.mean_ms);
   std::printf(
-      "presenter 1280x1024, %zu intervals (%s): mean %.3f ms, SD %.3f ms, max %.3f ms, dropped "
-      "%d\n",
-      intervals.size(), timing.reason.c_str(), mean, std::sqrt(ss / double(intervals.size() - 1)),
-      worst, presenter.total_dropped_frames());
+      "presenter 1280x1024 full screen, %zu intervals (%s): mean %.3f ms, SD %.3f ms, max %.3f "
+      "ms, dropped %d\n",
+      intervals.size(), timing.reason.c_str(), j.mean_ms, j.sd_ms, j.max_ms,
+      presenter.total_dropped_frames());
+  std::printf("  baseline: deadline sleeps only: mean %.3f ms, SD %.3f ms, max %.3f ms\n",
+              base.mean_ms, base.sd_ms, base.max_ms);
 }
 
 }  // namespace
 
-int main() {
-  const auto cpu_start = std::clock();
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
   const auto wall_start = WallClock::now();
+  const double cpu_start = process_cpu_ms();
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
   Renderer renderer(GlBackend::egl);
   std::printf("renderer: %s\n", renderer.gl_renderer().c_str());
   // 280 x 180 grid = 50 400 vertices, 100 800 triangles.
   render_figures(renderer, persuade::testing::make_torus(1.0, 0.35, 280, 180),
-                 "torus 100K triangles");
-  // 1000 x 650 grid = 650 000 vertices, 1.3 M triangles.
-  const auto big = persuade::testing::make_torus(1.0, 0.35, 1000, 650);
-  render_figures(renderer, big, "torus 650K vertices");
-  const auto start = WallClock::now();
-  const auto tensors = compute_curvature_tensors(big);
-  std::printf(
-      "suggestive-contour precomputation (curvature tensors + derivatives), %zu vertices: %.2f s\n",
-      tensors.size(), ms_since(start) / 1000.0);
-  presenter_jitter();
+                 "torus 100K triangles", 9);
+  if (!quick) {
+    // 1000 x 650 grid = 650 000 vertices, 1.3 M triangles.
+    const auto big = persuade::testing::make_torus(1.0, 0.35, 1000, 650);
+    render_figures(renderer, big, "torus 650K vertices", 5);
+    curvature_figures(big);
+    presenter_jitter();
+  }
   // On a shared machine the wall time per render grows with the load; the
   // CPU/wall ratio tells how much of the two cores this process got.
+  const double wall_s = std::chrono::duration<double>(WallClock::now() - wall_start).count();
   std::printf("process CPU time / wall time: %.2f\n",
-              double(std::clock() - cpu_start) / CLOCKS_PER_SEC / (ms_since(wall_start) / 1000.0));
+              (process_cpu_ms() - cpu_start) / 1e3 / wall_s);
   return 0;
 }

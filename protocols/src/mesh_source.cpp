@@ -32,6 +32,11 @@ filter::Mesh load_mesh_source(const Protocol& protocol, const MeshSource& source
     params.min_vertices = option_or(source, "vertices", params.min_vertices);
     return filter::creatures(params);
   }
+  const filter::SceneParams scene{
+      option_or(source, "vertices", filter::SceneParams{}.min_vertices)};
+  if (source.generator == "torusknot") return filter::torus_knot(scene);
+  if (source.generator == "vase") return filter::vase(scene);
+  if (source.generator == "terrain") return filter::terrain(scene);
   throw InputError(SourceLocation{protocol.file.string(), {}, {}},
                    "unknown generator '" + source.generator + "'");
 }

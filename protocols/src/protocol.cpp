@@ -6,6 +6,7 @@
 
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
+#include "persuade/protocols/region_file.hpp"
 #include "toml_section.hpp"
 
 namespace persuade::protocols {
@@ -50,10 +51,11 @@ MeshSource read_mesh_source(Section& s) {
   m.file = s.string("mesh", "");
   m.generator = s.string("generator", "");
   if (has_generator) {
-    static const std::vector<std::string> known{"golfball", "relief", "creatures"};
+    static const std::vector<std::string> known{"golfball",  "relief", "creatures",
+                                                "torusknot", "vase",   "terrain"};
     if (std::find(known.begin(), known.end(), m.generator) == known.end()) {
-      s.fail("generator",
-             "unknown generator '" + m.generator + "' (expected golfball, relief or creatures)");
+      s.fail("generator", "unknown generator '" + m.generator +
+                              "' (expected golfball, relief, creatures, torusknot, vase or terrain)");
     }
   }
   if (auto options = s.table("generator_options")) {
@@ -116,7 +118,10 @@ ImageSet read_image_set(Section& s, const Protocol& p, const std::string& defaul
     region.name = read_name(r);
     if (!names.insert(region.name).second) r.fail("name", "duplicate region '" + region.name + "'");
     const std::string roi = r.required_string("roi");
-    region.roi = parse_at(r, "roi", roi, [](const std::string& t) { return RoiSpec::parse(t); });
+    // "@REGION.toml" (from `persuade select`) is relative to the protocol file.
+    region.roi = parse_at(r, "roi", roi, [&p](const std::string& t) {
+      return parse_roi_argument(t, p.file.parent_path());
+    });
     r.finish();
     set.regions.push_back(region);
   }

@@ -1,6 +1,7 @@
 #include "gl.hpp"
 
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "persuade/core/error.hpp"
@@ -56,6 +57,26 @@ GLuint build_program(std::string_view vertex_source, std::string_view fragment_s
 void check_error(std::string_view what) {
   const GLenum error = glGetError();
   if (error != GL_NO_ERROR) throw RunError(std::string(what) + ": OpenGL error " + hex(error));
+}
+
+void read_view_depth(int width, int height, double near_z, double far_z, bool orthographic,
+                     std::vector<float>& view_depth) {
+  const auto pixel_count = std::size_t(width) * std::size_t(height);
+  std::vector<float> window_z(pixel_count);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, window_z.data());
+  view_depth.assign(pixel_count, std::numeric_limits<float>::infinity());
+  const double n = near_z, f = far_z;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float z = window_z[std::size_t(height - 1 - y) * std::size_t(width) + std::size_t(x)];
+      if (z >= 1.0f) continue;
+      const double ndc = 2.0 * double(z) - 1.0;
+      const double eye_depth =
+          orthographic ? 0.5 * (ndc * (f - n) + (f + n)) : 2.0 * f * n / ((f + n) - ndc * (f - n));
+      view_depth[std::size_t(y) * std::size_t(width) + std::size_t(x)] = float(eye_depth);
+    }
+  }
 }
 
 void delete_program(GLuint id) {

@@ -7,6 +7,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace persuade::stimulus::gl {
 
@@ -16,6 +17,12 @@ GLuint build_program(std::string_view vertex_source, std::string_view fragment_s
 
 /// Throws RunError "<what>: OpenGL error 0x...." when glGetError reports one.
 void check_error(std::string_view what);
+
+/// Reads the depth buffer of the bound read framebuffer (width x height,
+/// bottom row first in GL) as view-direction distances in mesh units, row 0
+/// at the top, +inf where nothing was drawn (window z = 1).
+void read_view_depth(int width, int height, double near_z, double far_z, bool orthographic,
+                     std::vector<float>& view_depth);
 
 /// RAII owner of one GL object name, deleted with the given function.
 template <void (*Delete)(GLuint)>

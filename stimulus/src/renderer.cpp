@@ -453,84 +453,82 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
     glEnable(GL_MULTISAMPLE);
   else
     glDisable(GL_MULTISAMPLE);
-  glClearColor(background, background, background, 1.0f);
+  glClearColor(background, background, background, 0.0f);  // alpha 0: not covered
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   set_common_uniforms(shade_program.get(), o, result.near_z, result.far_z);
   set_shading_uniforms(o);
   glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
-  glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-
-  // Coverage + ROI + depth at pixel centres.
-  glBindFramebuffer(GL_FRAMEBUFFER, targets.mask_fbo.get());
-  glDisable(GL_MULTISAMPLE);
-  glClearColor(0, 0, 0, 0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  set_common_uniforms(mask_program.get(), o, result.near_z, result.far_z);
-  glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+  if (samples > 1) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
   gl::check_error("render");
 
   const auto pixel_count = std::size_t(width) * std::size_t(height);
   std::vector<std::uint8_t> rgba(pixel_count * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.resolve_fbo.get());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER,
+                    samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
   glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  // Coverage from the colour pass's alpha (cleared to 0, 1 on the surface):
+  // the resolved fraction of covered samples, >= 1/2 counts.
   result.color = Image(width, height, 3);
+  result.coverage = Image(width, height, 1);
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
     std::uint8_t* dst = result.color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
+    std::uint8_t* covered = result.coverage.pixels.data() + std::size_t(y) * std::size_t(width);
     for (int x = 0; x < width; ++x) {
       dst[3 * x] = src[4 * x];
       dst[3 * x + 1] = src[4 * x + 1];
       dst[3 * x + 2] = src[4 * x + 2];
-    }
-  }
-
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.mask_fbo.get());
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  const bool want_roi = roi_vertices != nullptr || screen_roi != nullptr;
-  result.coverage = Image(width, height, 1);
-  if (want_roi) result.roi_mask = Image(width, height, 1);
-  for (int y = 0; y < height; ++y) {
-    const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
-    for (int x = 0; x < width; ++x) {
-      const bool covered = src[4 * x + 1] > 127;
-      result.coverage.at(x, y) = covered ? 255 : 0;
-      result.covered_pixels += covered ? 1 : 0;
-      if (!want_roi || !covered) continue;
-      bool in_roi = false;
-      if (roi_vertices != nullptr) {
-        in_roi = src[4 * x] > 127;
-      } else if (screen_roi->kind == RoiKind::circle) {
-        const double du = x + 0.5 - screen_roi->u0, dv = y + 0.5 - screen_roi->v0;
-        in_roi = du * du + dv * dv <= screen_roi->radius * screen_roi->radius;
-      } else {
-        in_roi = x + 0.5 >= screen_roi->u0 && x + 0.5 <= screen_roi->u1 &&
-                 y + 0.5 >= screen_roi->v0 && y + 0.5 <= screen_roi->v1;
-      }
-      result.roi_mask.at(x, y) = in_roi ? 255 : 0;
-      result.roi_pixels += in_roi ? 1 : 0;
+      const bool hit = src[4 * x + 3] >= 128;
+      covered[x] = hit ? 255 : 0;
+      result.covered_pixels += hit ? 1 : 0;
     }
   }
   if (result.covered_pixels == 0) throw InputError("the camera sees nothing of the mesh");
 
-  if (o.keep_depth) {
-    std::vector<float> depth(pixel_count);
-    glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
-    result.view_depth.assign(pixel_count, std::numeric_limits<float>::infinity());
-    const double n = result.near_z, f = result.far_z;
+  // The ROI mask and the depth need a second, single-sample pass (pixel
+  // centres, never blended); plain images skip it.
+  const bool want_roi = roi_vertices != nullptr || screen_roi != nullptr;
+  if (want_roi || o.keep_depth) {
+    glBindFramebuffer(GL_FRAMEBUFFER, targets.mask_fbo.get());
+    glDisable(GL_MULTISAMPLE);
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    set_common_uniforms(mask_program.get(), o, result.near_z, result.far_z);
+    glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+    gl::check_error("render mask");
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.mask_fbo.get());
+  }
+  if (want_roi) {
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    result.roi_mask = Image(width, height, 1);
     for (int y = 0; y < height; ++y) {
+      const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
       for (int x = 0; x < width; ++x) {
-        const float z = depth[std::size_t(height - 1 - y) * std::size_t(width) + std::size_t(x)];
-        if (z >= 1.0f) continue;
-        const double ndc = 2.0 * double(z) - 1.0;
-        const double eye_depth = o.camera.ortho_height ? 0.5 * (ndc * (f - n) + (f + n))
-                                                       : 2.0 * f * n / ((f + n) - ndc * (f - n));
-        result.view_depth[std::size_t(y) * std::size_t(width) + std::size_t(x)] = float(eye_depth);
+        if (src[4 * x + 1] <= 127) continue;  // the pixel centre is not on the mesh
+        bool in_roi = false;
+        if (roi_vertices != nullptr) {
+          in_roi = src[4 * x] > 127;
+        } else if (screen_roi->kind == RoiKind::circle) {
+          const double du = x + 0.5 - screen_roi->u0, dv = y + 0.5 - screen_roi->v0;
+          in_roi = du * du + dv * dv <= screen_roi->radius * screen_roi->radius;
+        } else {
+          in_roi = x + 0.5 >= screen_roi->u0 && x + 0.5 <= screen_roi->u1 &&
+                   y + 0.5 >= screen_roi->v0 && y + 0.5 <= screen_roi->v1;
+        }
+        result.roi_mask.at(x, y) = in_roi ? 255 : 0;
+        result.roi_pixels += in_roi ? 1 : 0;
       }
     }
+  }
+  if (o.keep_depth) {
+    gl::read_view_depth(width, height, result.near_z, result.far_z,
+                        o.camera.ortho_height.has_value(), result.view_depth);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glBindVertexArray(0);

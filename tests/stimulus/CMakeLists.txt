@@ -22,3 +22,8 @@ persuade_test(stimulus_cli_tests
   SOURCES render_cli_test.cpp
   LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes nlohmann_json::nlohmann_json
   LABELS stimulus)
+
+persuade_test(stimulus_select_tests
+  SOURCES select_test.cpp x_display.cpp
+  LIBS persuade::stimulus persuade::filter persuade::protocols X11::X11 X11::Xtst
+  LABELS stimulus window)

@@ -92,4 +92,35 @@ void x_press_key(const char* keysym_name) {
   XFlush(d);
 }
 
+void x_button(int button, bool down) {
+  Display* d = test_display();
+  XTestFakeButtonEvent(d, unsigned(button), down ? True : False, CurrentTime);
+  XFlush(d);
+}
+
+bool x_wait_for_window(int width, int height, int timeout_ms, int& x, int& y) {
+  Display* d = test_display();
+  for (int waited_ms = 0; waited_ms <= timeout_ms; waited_ms += 20) {
+    Window root_return = 0, parent = 0;
+    Window* children = nullptr;
+    unsigned count = 0;
+    bool found = false;
+    if (XQueryTree(d, DefaultRootWindow(d), &root_return, &parent, &children, &count) != 0) {
+      for (unsigned i = 0; i < count && !found; ++i) {
+        XWindowAttributes a;
+        if (XGetWindowAttributes(d, children[i], &a) == 0) continue;
+        if (a.map_state == IsViewable && a.width == width && a.height == height) {
+          x = a.x;
+          y = a.y;
+          found = true;
+        }
+      }
+      if (children != nullptr) XFree(children);
+    }
+    if (found) return true;
+    usleep(20'000);
+  }
+  return false;
+}
+
 }  // namespace persuade::testing

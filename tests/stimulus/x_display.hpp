@@ -12,5 +12,10 @@ bool ensure_x_display();
 void x_move_pointer(int x, int y);
 void x_click(int button = 1);
 void x_press_key(const char* keysym_name);
+/// Presses (down = true) or releases one mouse button.
+void x_button(int button, bool down);
+/// Waits up to timeout_ms for a mapped top-level window of width x height
+/// pixels; sets its screen position and returns true when one appears.
+bool x_wait_for_window(int width, int height, int timeout_ms, int& x, int& y);
 
 }  // namespace persuade::testing

@@ -57,4 +57,22 @@ struct CreaturesParams {
 /// a bumpy skin), each slightly different. Three connected components.
 Mesh creatures(const CreaturesParams& params = {});
 
+/// Filler scenes, unrelated to the study's meshes (for the protocol's
+/// filler images). Each is a parametric grid with at least min_vertices
+/// vertices (rounded up to whole rows), consistently oriented.
+struct SceneParams {
+  std::int64_t min_vertices = 20000;
+};
+
+/// A (2, 3) torus knot: a tube of radius 0.22 around the curve
+/// ((1 + 0.45 cos 3t) cos 2t, 0.45 sin 3t, (1 + 0.45 cos 3t) sin 2t), y up,
+/// centred at the origin (extent about ±1.7 in x and z). Closed.
+Mesh torus_knot(const SceneParams& params = {});
+/// A fluted vase of revolution about the y axis, y in [-1, 1], radius up to
+/// about 0.8; open at the top and the bottom.
+Mesh vase(const SceneParams& params = {});
+/// A height field of rolling hills with one peak, x and z in [-1.5, 1.5],
+/// y up (about -0.4 to 0.8). Open at the border.
+Mesh terrain(const SceneParams& params = {});
+
 }  // namespace persuade::filter

@@ -12,8 +12,11 @@
 //   lighting): a grey of intensity I in [0, 1] is written as round(255 I).
 //   PNGs carry no gAMA/sRGB chunk.
 // - Anti-aliasing: colour images use MSAA with `msaa_samples` samples
-//   (default 4, clamped to GL_MAX_SAMPLES; 1 disables it). The ROI mask,
-//   coverage and depth are single-sample (pixel centres), never blended.
+//   (default 4, clamped to GL_MAX_SAMPLES; 1 disables it). Coverage comes
+//   from the same pass (a pixel counts when at least half its samples are on
+//   the mesh; the pixel centre with msaa 1). The ROI mask and depth come from
+//   a second, single-sample pass (pixel centres, never blended) that runs
+//   only when an ROI or keep_depth is requested.
 // - Determinism: the same inputs give byte-identical images on one machine.
 //
 // Thread safety: a Renderer owns a GL context; use it from the thread that
@@ -84,7 +87,7 @@ using VertexSelection = std::vector<std::uint8_t>;
 
 struct RenderResult {
   Image color;     ///< RGB, camera.width x camera.height
-  Image coverage;  ///< gray, 255 where the mesh covers the pixel centre
+  Image coverage;  ///< gray, 255 where the mesh covers >= half the pixel's samples
   Image roi_mask;  ///< gray, 255 where visible ROI surface covers the centre; empty without ROI
   /// Distance along the view direction of the visible surface at each pixel
   /// centre (mesh units), +inf on background; only with keep_depth.
