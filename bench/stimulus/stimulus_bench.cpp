@@ -181,7 +181,7 @@ void presenter_jitter() {
   }
   const Jitter j = jitter_of(intervals);
   const auto timing = presenter.timing();
-  const Jitter base = sleep_pacing_jitter(j.mean_ms);
+  const Jitter base = sleep_pacing_jitter(double(timing.period_us) / 1000.0);
   std::printf(
       "presenter 1280x1024 full screen, %zu intervals (%s): mean %.3f ms, SD %.3f ms, max %.3f "
       "ms, dropped %d\n",

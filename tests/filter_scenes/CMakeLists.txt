@@ -1,0 +1,4 @@
+persuade_test(filter_scenes_tests
+  SOURCES scenes_test.cpp
+  LIBS persuade::filter
+  LABELS filter)
