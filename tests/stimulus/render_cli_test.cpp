@@ -84,6 +84,22 @@ TEST(RenderCommand, InvisibleRoiIsBadInputAndLeavesNoImageOrMask) {
   EXPECT_TRUE(dir.files() == std::vector<std::string>{"s.ply"});
 }
 
+TEST(RenderCommand, GlfwBackendWithoutDisplayIsAOneLineErrorAndWritesNothing) {
+  TempDir dir;
+  filter::write_mesh(dir / "s.ply", persuade::testing::make_sphere(1.0, 2));
+  const char* saved = std::getenv("DISPLAY");
+  const std::string display = saved != nullptr ? saved : "";
+  unsetenv("DISPLAY");
+  const auto r = run_persuade({"render", (dir / "s.ply").string(), "-o", (dir / "out.png").string(),
+                               "--backend", "glfw"});
+  if (!display.empty()) setenv("DISPLAY", display.c_str(), 1);
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_EQ(r.err,
+            "persuade: glfw backend: no X display (DISPLAY is not set); use --backend egl or run "
+            "under xvfb-run\n");
+  EXPECT_TRUE(dir.files() == std::vector<std::string>{"s.ply"});
+}
+
 TEST(RenderCommand, OutputCountMustMatchInputs) {
   TempDir dir;
   filter::write_mesh(dir / "s.ply", persuade::testing::make_sphere(1.0, 2));
