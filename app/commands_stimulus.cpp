@@ -61,6 +61,7 @@ void register_render(CLI::App& root) {
     std::vector<std::string> inputs, outputs, masks;
     std::string style = "lambert", size, camera, roi, background, backend = "egl", light = "head";
     int msaa = 4;
+    double contour_threshold = stimulus::ContourOptions{}.threshold;
     bool flat = false, json = false;
   };
   auto args = std::make_shared<Args>();
@@ -81,6 +82,8 @@ void register_render(CLI::App& root) {
                   "head (camera headlight, default) or x,y,z fixed world direction");
   cmd->add_option("--msaa", args->msaa, "MSAA samples (default 4; 1 = off)");
   cmd->add_flag("--flat", args->flat, "Flat (per-face) shading");
+  cmd->add_option("--contour-threshold", args->contour_threshold,
+                  "Suggestive-contour strength threshold (contours style; default 8)");
   cmd->add_option("--backend", args->backend, "egl (default, no display) | glfw (X display)");
   cmd->add_flag("--json", args->json, "Print one JSON object on stdout");
   cmd->callback([args] {
@@ -111,6 +114,8 @@ void register_render(CLI::App& root) {
     if (args->msaa < 1 || args->msaa > 64) throw InputError("--msaa: expected 1..64");
     job.options.msaa_samples = args->msaa;
     job.options.flat_shading = args->flat;
+    if (!(args->contour_threshold > 0)) throw InputError("--contour-threshold: must be positive");
+    job.options.contours.threshold = args->contour_threshold;
     const auto backend = stimulus::parse_gl_backend(args->backend);
     const auto result = stimulus::render_image_set(job, backend);
     if (args->json) {

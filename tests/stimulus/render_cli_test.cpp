@@ -100,6 +100,13 @@ TEST(RenderCommand, GlfwBackendWithoutDisplayIsAOneLineErrorAndWritesNothing) {
   EXPECT_TRUE(dir.files() == std::vector<std::string>{"s.ply"});
 }
 
+TEST(RenderCommand, ContourThresholdMustBePositive) {
+  const auto r = run_persuade(
+      {"render", "x.ply", "-o", "x.png", "--style", "contours", "--contour-threshold", "0"});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(r.err, "persuade: --contour-threshold: must be positive\n");
+}
+
 TEST(RenderCommand, OutputCountMustMatchInputs) {
   TempDir dir;
   filter::write_mesh(dir / "s.ply", persuade::testing::make_sphere(1.0, 2));
