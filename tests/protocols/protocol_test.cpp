@@ -2,6 +2,7 @@
 
 #include "persuade/core/error.hpp"
 #include "persuade/protocols/protocol.hpp"
+#include "persuade/protocols/region_file.hpp"
 #include "test_support.hpp"
 
 using namespace persuade;
@@ -101,6 +102,21 @@ TEST(Protocol, StructuralErrors) {
   EXPECT_EQ(error_of(gen),
             "p.toml:7: key 'image_set[1].generator': unknown generator 'teapot' (expected "
             "golfball, relief, creatures, torusknot, vase or terrain)");
+}
+
+TEST(Protocol, RegionFromASelectRegionFileIsRelativeToTheProtocol) {
+  persuade::testing::TempDir dir;
+  std::vector<std::uint8_t> selected(100, 0);
+  selected[4] = selected[9] = 1;
+  std::filesystem::create_directories(dir / "regions");
+  write_region_file(dir / "regions" / "left.toml", "m.ply", CameraSpec{}, selected, std::nullopt);
+  std::string text = kMinimal;
+  const std::string sphere = "\"sphere:0,0,1,0.2\"";
+  text.replace(text.find(sphere), sphere.size(), "\"@regions/left.toml\"");
+  const Protocol p = parse_protocol(text, dir / "p.toml");
+  const RoiSpec& roi = p.image_sets[0].regions[0].roi;
+  EXPECT_EQ(roi.kind, RoiKind::vertices);
+  EXPECT_EQ(roi.file, (dir / "regions" / "left.vertices").string());
 }
 
 TEST(Protocol, MissingFileIsBadInput) {
