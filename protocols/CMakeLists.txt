@@ -14,6 +14,7 @@ persuade_module(protocols
     src/orders.cpp
     src/predict.cpp
     src/protocol.cpp
+    src/region_file.cpp
     src/session.cpp
     src/stimuli.cpp
     src/toml_section.cpp
