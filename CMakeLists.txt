@@ -5,6 +5,7 @@ project(persuade VERSION 0.1.0 LANGUAGES C CXX)
 option(PERSUADE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(PERSUADE_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(PERSUADE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(PERSUADE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies ASan+UBSan)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -12,6 +12,12 @@ if(PERSUADE_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(persuade_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+# Fuzzing build (clang + libFuzzer): every library instrumented for coverage.
+if(PERSUADE_FUZZ)
+  target_compile_options(persuade_sanitize INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(persuade_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
 
 # persuade_module(NAME SOURCES ... [DEPS ...])
 # Declares library persuade_<NAME> with alias persuade::<NAME>, public headers
