@@ -35,22 +35,52 @@ run_ctest() {  # run_ctest [extra ctest arguments]
 }
 stage "tests" run_ctest
 
-# The same suite built with AddressSanitizer + UndefinedBehaviorSanitizer.
-# Tests labelled "timing" (real-time pacing and latency) are left out: the
-# sanitizers slow the process several-fold. Opt-in for now
-# (PERSUADE_SANITIZE_STAGE=1) until the whole suite has been verified clean
-# under it; see docs/reliability.md.
+# The same suite built with AddressSanitizer + UndefinedBehaviorSanitizer
+# (GCC, -fsanitize=address,undefined -fno-sanitize-recover=all), on by
+# default. Tests are selected by label, so new tests are included
+# automatically; PERSUADE_SANITIZE_EXCLUDE is a ctest label regex of tests
+# left out (default "timing": real-time pacing, latency and accelerated-pty
+# tests, which the sanitizers slow several-fold), e.g.
+# PERSUADE_SANITIZE_EXCLUDE='timing|slow'. PERSUADE_SANITIZE_STAGE=0 skips
+# the stage. Any sanitizer report fails the stage, also one from a child
+# process whose exit status a test does not look at: every report is also
+# written to $build-asan/sanitizer-logs/ and the stage fails when that
+# folder is not empty. See docs/reliability.md.
 sanitize_build() {
   PERSUADE_BUILD_DIR="$build-asan" "$root/scripts/build.sh" -DPERSUADE_SANITIZE=ON -DPERSUADE_BUILD_BENCH=OFF
 }
 sanitize_tests() {
   local supp="$root/tests/sanitizers/lsan.supp"
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0"
-  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  local logs="$build-asan/sanitizer-logs"
+  rm -rf "$logs"
+  mkdir -p "$logs"
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:log_path=$logs/asan"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
   export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
-  build="$build-asan" run_ctest -LE timing
+  local status=0
+  build="$build-asan" run_ctest -LE "${PERSUADE_SANITIZE_EXCLUDE:-timing}" || status=$?
+  if [ -n "$(ls -A "$logs")" ]; then
+    echo "sanitizer reports (from any process of the suite):"
+    for f in "$logs"/*; do echo "--- $f"; head -60 "$f"; done
+    status=1
+  fi
+  return $status
 }
-if [ "${PERSUADE_SANITIZE_STAGE:-0}" = 1 ]; then
+if [ "${PERSUADE_SANITIZE_STAGE:-1}" = 1 ]; then
   stage "sanitizer build" sanitize_build
   stage "sanitizer tests" sanitize_tests
+fi
+
+# A few seconds of libFuzzer on every fuzz target (clang + libFuzzer only;
+# skipped with a note otherwise). PERSUADE_FUZZ_SECONDS per target (default
+# 5); PERSUADE_FUZZ_STAGE=0 skips it. The corpora are replayed in every
+# build anyway (ctest label "fuzz").
+fuzz_short() {
+  local status=0
+  PERSUADE_FUZZ_BUILD_DIR="$build-fuzz" "$root/scripts/fuzz.sh" "${PERSUADE_FUZZ_SECONDS:-5}" || status=$?
+  [ $status -eq 3 ] && return 0  # no fuzzing engine installed
+  return $status
+}
+if [ "${PERSUADE_FUZZ_STAGE:-1}" = 1 ]; then
+  stage "fuzz (short)" fuzz_short
 fi
