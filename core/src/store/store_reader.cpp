@@ -3,6 +3,8 @@
 #include <cstring>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "persuade/core/error.hpp"
 #include "sqlite.hpp"
 
@@ -18,11 +20,19 @@ struct StoreReader::Impl {
   StudyInfo study;
 
   // Reads after a successful open can still fail (a store truncated while
-  // we read it, I/O errors): report them as the store's problem.
+  // we read it, I/O errors, a damaged page that still parses as SQLite but
+  // holds garbage in a JSON or enum column): report them as the store's
+  // problem, naming the file.
   template <class F>
   auto guarded(F&& f) const -> decltype(f()) {
     try {
       return f();
+    } catch (const nlohmann::json::exception& e) {
+      detail::throw_input(path, std::string("corrupt recording store (a JSON column does not parse: ") +
+                                    e.what() + ")");
+    } catch (const Error& e) {
+      if (!e.location().file.empty()) throw;
+      detail::throw_input(path, "corrupt recording store (" + e.message() + ")");
     } catch (const SqliteFailure& failure) {
       const int primary = failure.code & 0xff;
       if (primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB) {
