@@ -241,9 +241,9 @@ class Bench {
   fs::path store() const { return dir_ / "study.sqlite"; }
 
   std::vector<std::string> run_args(const std::string& subject, bool resume) const {
-    std::vector<std::string> a{"run",      protocol().string(), "--subject",         subject,
-                               "--windowed", "--virtual-subject", "--fast", "--store",
-                               store().string()};
+    std::vector<std::string> a{"run",    protocol().string(), "--subject",
+                               subject,  "--windowed",        "--virtual-subject",
+                               "--fast", "--store",           store().string()};
     if (resume) a.push_back("--resume");
     return a;
   }
@@ -266,8 +266,8 @@ class Bench {
       c = spawn_persuade(run_args(subject, false), dir_ / (stem + "-fresh"));
       status = wait_for(c);
     }
-    o.require(status == 0, "resumed run failed (exit " + std::to_string(status) +
-                               "): " + read_file(c.err));
+    o.require(status == 0,
+              "resumed run failed (exit " + std::to_string(status) + "): " + read_file(c.err));
   }
 
   Outcome kill_and_resume(std::uint64_t seed, double full_s, std::string& detail) {
@@ -313,8 +313,8 @@ class Bench {
     const std::string err = read_file(c.err);
     require_one_line_error(o, status, err, store().string());
     const std::optional<Seen> seen = look(store(), subject);
-    detail = "write budget " + std::to_string(limit) + " B: exit " + std::to_string(status) +
-             ", " + std::to_string(seen ? seen->samples : 0) + " samples kept";
+    detail = "write budget " + std::to_string(limit) + " B: exit " + std::to_string(status) + ", " +
+             std::to_string(seen ? seen->samples : 0) + " samples kept";
     resume(o, subject, "disk-resume-" + subject);
     check_store_after(o, store(), subject, seen, true);
     return o;
@@ -370,9 +370,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> modes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--seeds" && i + 1 < argc) seeds = std::stoi(argv[++i]);
-    else if (a == "--first-seed" && i + 1 < argc) first_seed = std::stoull(argv[++i]);
-    else if (a == "kill" || a == "disk" || a == "corrupt") modes.push_back(a);
+    if (a == "--seeds" && i + 1 < argc)
+      seeds = std::stoi(argv[++i]);
+    else if (a == "--first-seed" && i + 1 < argc)
+      first_seed = std::stoull(argv[++i]);
+    else if (a == "kill" || a == "disk" || a == "corrupt")
+      modes.push_back(a);
     else {
       std::fprintf(stderr,
                    "usage: fault_bench [--seeds N] [--first-seed S] [kill|disk|corrupt ...]\n");
@@ -398,15 +401,17 @@ int main(int argc, char** argv) {
         const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(k);
         std::string detail;
         const Outcome o =
-            mode == "kill"   ? bench.kill_and_resume(seed, full_s, detail)
-            : mode == "disk" ? bench.full_disk(seed, static_cast<std::int64_t>(good_store.size()),
-                                               detail)
-                             : bench.corrupt(seed, good_store, detail);
+            mode == "kill" ? bench.kill_and_resume(seed, full_s, detail)
+            : mode == "disk"
+                ? bench.full_disk(seed, static_cast<std::int64_t>(good_store.size()), detail)
+                : bench.corrupt(seed, good_store, detail);
         std::printf("%s seed %llu: %s: %s\n", mode.c_str(), static_cast<unsigned long long>(seed),
                     detail.c_str(), o.problem.empty() ? "ok" : ("FAILED: " + o.problem).c_str());
         std::fflush(stdout);
-        if (o.problem.empty()) ++passed;
-        else ++failures;
+        if (o.problem.empty())
+          ++passed;
+        else
+          ++failures;
       }
       std::printf("%s: %d of %d runs kept every rule\n", mode.c_str(), passed, seeds);
     }

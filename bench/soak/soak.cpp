@@ -90,8 +90,8 @@ struct SoakResult {
   }
 };
 
-pid_t start_emulator(const std::string& link, double rate_hz, double simulated_s,
-                     double speedup, int report_fd) {
+pid_t start_emulator(const std::string& link, double rate_hz, double simulated_s, double speedup,
+                     int report_fd) {
   EmulatorConfig ec;
   ec.link = link;
   ec.rate_hz = rate_hz;
@@ -245,13 +245,16 @@ int main(int argc, char** argv) {
       }
       return std::stod(argv[++i]);
     };
-    if (a == "--rate") rate_hz = value();
-    else if (a == "--simulated-s") simulated_s = value();
-    else if (a == "--speedup") speedup = value();
-    else if (a == "--short") short_run = true;
+    if (a == "--rate")
+      rate_hz = value();
+    else if (a == "--simulated-s")
+      simulated_s = value();
+    else if (a == "--speedup")
+      speedup = value();
+    else if (a == "--short")
+      short_run = true;
     else {
-      std::fprintf(stderr,
-                   "usage: soak [--short | --rate HZ --simulated-s S [--speedup K]]\n");
+      std::fprintf(stderr, "usage: soak [--short | --rate HZ --simulated-s S [--speedup K]]\n");
       return 2;
     }
   }

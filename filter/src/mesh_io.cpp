@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -402,6 +403,10 @@ PlyHeader parse_ply_header(std::string_view bytes, const std::string& source) {
       property.value_type = *value_type;
       const auto name = tokens.next();
       if (!name) fail(source, lines.number(), "PLY property has no name");
+      // A name is a printable word; anything else (NUL, control bytes) would
+      // become a vertex attribute no PLY writer can write back.
+      if (std::any_of(name->begin(), name->end(), [](unsigned char c) { return !std::isprint(c); }))
+        fail(source, lines.number(), "PLY property name has a non-printable character");
       property.name = std::string(*name);
       header.elements.back().properties.push_back(std::move(property));
     } else {

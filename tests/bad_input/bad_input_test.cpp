@@ -121,9 +121,9 @@ void make_store(const fs::path& path) {
 void make_foreign_sqlite(const fs::path& path) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES (1);", nullptr, nullptr,
-                         nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES (1);", nullptr, nullptr, nullptr),
+      SQLITE_OK);
   sqlite3_close(db);
 }
 
@@ -186,7 +186,8 @@ TEST_P(BadInput, FailsWithTheDocumentedMessageAndLeavesNothingBehind) {
   const auto before = snapshot(dir.path());
   std::vector<std::string> args;
   for (const auto& a : persuade::text::split(c.args, ' '))
-    if (!a.empty()) args.push_back(unescape(replace_all(std::string(a), "{dir}", dir.path().string())));
+    if (!a.empty())
+      args.push_back(unescape(replace_all(std::string(a), "{dir}", dir.path().string())));
   const auto result = persuade::testing::run_persuade(args, "", dir.path());
   // PERSUADE_CATALOGUE_PRINT=1 prints what each case gives, for writing new rows.
   if (std::getenv("PERSUADE_CATALOGUE_PRINT")) {

@@ -43,7 +43,9 @@ inline void check_error_names_source(const Error& error, std::string_view source
 
 /// Equal as stored bits (NaN equals NaN, -0 differs from +0): what an exact
 /// round trip must preserve.
-inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+inline bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};

@@ -79,7 +79,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     PERSUADE_FUZZ_CHECK(whole.ends[i] <= stream.size());
     PERSUADE_FUZZ_CHECK(whole.ends[i] >= previous_end + static_cast<std::size_t>(record_bytes));
     previous_end = whole.ends[i];
-    for (std::size_t w = 0; w < words; ++w) PERSUADE_FUZZ_CHECK(r.words[w] != kIscanShortRecordWord);
+    for (std::size_t w = 0; w < words; ++w)
+      PERSUADE_FUZZ_CHECK(r.words[w] != kIscanShortRecordWord);
   }
 
   // Device values: raw -> value -> raw is exact for every word the parser

@@ -30,10 +30,8 @@ void check_mesh(const Mesh& m) {
   PERSUADE_FUZZ_CHECK(m.vertex_count() > 0 && m.face_count() > 0);
   for (Eigen::Index i = 0; i < m.V.size(); ++i) PERSUADE_FUZZ_CHECK(std::isfinite(m.V.data()[i]));
   for (Eigen::Index f = 0; f < m.face_count(); ++f) {
-    for (int c = 0; c < 3; ++c)
-      PERSUADE_FUZZ_CHECK(m.F(f, c) >= 0 && m.F(f, c) < m.vertex_count());
-    PERSUADE_FUZZ_CHECK(m.F(f, 0) != m.F(f, 1) && m.F(f, 1) != m.F(f, 2) &&
-                        m.F(f, 0) != m.F(f, 2));
+    for (int c = 0; c < 3; ++c) PERSUADE_FUZZ_CHECK(m.F(f, c) >= 0 && m.F(f, c) < m.vertex_count());
+    PERSUADE_FUZZ_CHECK(m.F(f, 0) != m.F(f, 1) && m.F(f, 1) != m.F(f, 2) && m.F(f, 0) != m.F(f, 2));
   }
   for (const auto& [name, values] : m.vertex_attributes) {
     PERSUADE_FUZZ_CHECK(!name.empty());

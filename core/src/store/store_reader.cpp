@@ -28,8 +28,9 @@ struct StoreReader::Impl {
     try {
       return f();
     } catch (const nlohmann::json::exception& e) {
-      detail::throw_input(path, std::string("corrupt recording store (a JSON column does not parse: ") +
-                                    e.what() + ")");
+      detail::throw_input(
+          path,
+          std::string("corrupt recording store (a JSON column does not parse: ") + e.what() + ")");
     } catch (const Error& e) {
       if (!e.location().file.empty()) throw;
       detail::throw_input(path, "corrupt recording store (" + e.message() + ")");
