@@ -252,6 +252,15 @@ std::int64_t parse_count(std::optional<std::string_view> token, const std::strin
   return *value;
 }
 
+/// How many of `count` items a header declares to reserve room for: never
+/// more than the rest of the file could hold at `min_bytes` each, so a lying
+/// header ("element vertex 9999999999") cannot make the reader allocate
+/// gigabytes before it finds out the data is missing.
+std::size_t plausible_count(std::int64_t count, std::size_t bytes_left, std::size_t min_bytes) {
+  const auto most = static_cast<std::int64_t>(bytes_left / std::max<std::size_t>(min_bytes, 1));
+  return static_cast<std::size_t>(std::min(count, most + 1));
+}
+
 Mesh read_off(std::string_view text, const std::string& source, MeshReadReport* report) {
   Lines lines(text);
   std::string_view line;
@@ -278,7 +287,7 @@ Mesh read_off(std::string_view text, const std::string& source, MeshReadReport* 
   const std::int64_t nf = parse_count(counts_line.next(), source, lines.number(), "face count");
 
   MeshBuilder builder;
-  builder.xyz.reserve(static_cast<std::size_t>(std::min<std::int64_t>(nv, 1 << 26)) * 3);
+  builder.xyz.reserve(plausible_count(nv, text.size(), 6) * 3);  // "0 0 0\n" per vertex
   for (std::int64_t i = 0; i < nv; ++i) {
     if (!next_content_line(lines, line))
       fail(source, lines.number(),
@@ -544,6 +553,9 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
     if (is_vertex) {
       if (have_vertices) fail(source, std::nullopt, "PLY file has two vertex elements");
       have_vertices = true;
+      // Every property of a row takes at least one byte.
+      const std::size_t row_capacity = plausible_count(
+          element.count, bytes.size() - header.data_offset, element.properties.size());
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
         const auto& property = element.properties[p];
         if (property.is_list) continue;
@@ -556,12 +568,12 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
         else {
           attribute_slot[p] = static_cast<int>(attributes.size());
           attributes.emplace_back(property.name, std::vector<double>());
-          attributes.back().second.reserve(static_cast<std::size_t>(element.count));
+          attributes.back().second.reserve(row_capacity);
         }
       }
       if (xyz_index[0] < 0 || xyz_index[1] < 0 || xyz_index[2] < 0)
         fail(source, std::nullopt, "PLY vertex element lacks an x, y or z property");
-      builder.xyz.reserve(static_cast<std::size_t>(element.count) * 3);
+      builder.xyz.reserve(row_capacity * 3);
     }
     const PlyProperty* indices = (is_face || is_strip) ? find_list(element) : nullptr;
     if ((is_face || is_strip) && !indices)
