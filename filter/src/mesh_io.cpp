@@ -13,6 +13,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <string_view>
 #include <unordered_map>
@@ -737,6 +738,17 @@ void append_binary(std::string& out, T value) {
   }
 }
 
+/// 32-bit float formats (STL, single-precision PLY) cannot hold every
+/// double: a coordinate beyond +-FLT_MAX would be written as infinity, a
+/// file no reader accepts back.
+void check_positions_fit_float(const Mesh& mesh, const char* format) {
+  for (Eigen::Index v = 0; v < mesh.vertex_count(); ++v)
+    for (int axis = 0; axis < 3; ++axis)
+      if (std::abs(mesh.V(v, axis)) > std::numeric_limits<float>::max())
+        throw InputError("vertex " + std::to_string(v) + " has a coordinate beyond the range of " +
+                         format + "'s 32-bit floats");
+}
+
 void check_attributes(const Mesh& mesh) {
   for (const auto& [name, values] : mesh.vertex_attributes) {
     if (name.empty() || std::any_of(name.begin(), name.end(), [](unsigned char c) {
@@ -777,6 +789,7 @@ void append_vertex_lines(std::string& out, const Mesh& mesh, const char* prefix)
 
 std::string ply_bytes(const Mesh& mesh, const MeshWriteOptions& options) {
   check_attributes(mesh);
+  if (options.ply_single_precision) check_positions_fit_float(mesh, "single-precision PLY");
   std::string out;
   const char* scalar = options.ply_single_precision ? "float" : "double";
   out += "ply\nformat ";
@@ -843,6 +856,7 @@ std::string off_bytes(const Mesh& mesh) {
 }
 
 std::string stl_bytes(const Mesh& mesh) {
+  check_positions_fit_float(mesh, "STL");
   std::string out(80, '\0');
   const std::string title = "binary STL written by persuade";
   std::copy(title.begin(), title.end(), out.begin());
@@ -923,7 +937,14 @@ std::string mesh_to_bytes(const Mesh& mesh, MeshFormat format, const MeshWriteOp
 void write_mesh(const std::filesystem::path& path, const Mesh& mesh,
                 const MeshWriteOptions& options) {
   const MeshFormat format = mesh_format_from_path(path);
-  write_file_atomically(path, mesh_to_bytes(mesh, format, options));
+  std::string bytes;
+  try {
+    bytes = mesh_to_bytes(mesh, format, options);
+  } catch (const InputError& e) {
+    if (!e.location().file.empty()) throw;
+    throw InputError(SourceLocation{path.string(), {}, {}}, e.message());  // name the output
+  }
+  write_file_atomically(path, bytes);
 }
 
 }  // namespace persuade::filter

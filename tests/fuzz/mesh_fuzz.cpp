@@ -9,8 +9,10 @@
 //   read -> write PLY (binary, double) -> read gives the same mesh, bit for bit;
 //   read -> write in the input's own format -> read gives the same mesh (for
 //   STL, which stores float triangles, from the second generation on: the
-//   first write rounds to float and may merge corners that become equal).
+//   first write rounds to float and may merge corners that become equal;
+//   coordinates beyond the float range must be refused by the STL writer).
 #include <cmath>
+#include <limits>
 
 #include "fuzz_support.hpp"
 #include "persuade/filter/mesh_io.hpp"
@@ -55,6 +57,10 @@ bool same_mesh(const Mesh& a, const Mesh& b, bool with_attributes) {
   return true;
 }
 
+bool fits_float(const Mesh& m) {
+  return (m.V.array().abs() <= double(std::numeric_limits<float>::max())).all();
+}
+
 Mesh read_back(const std::string& bytes, MeshFormat format, const char* what) {
   try {
     Mesh m = read_mesh_from_memory(bytes, format, what);
@@ -89,6 +95,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Mesh via_ascii =
         read_back(mesh_to_bytes(mesh, MeshFormat::ply, ascii), MeshFormat::ply, "ascii ply");
     PERSUADE_FUZZ_CHECK(same_mesh(mesh, via_ascii, true));
+  } else if (format == MeshFormat::stl && !fits_float(mesh)) {
+    // An ascii STL may hold doubles beyond the float range; the binary STL
+    // writer refuses them (instead of writing infinities).
+    try {
+      (void)mesh_to_bytes(mesh, format);
+      fuzz::fail("the STL writer accepted a coordinate beyond the float range", __FILE__, __LINE__);
+    } catch (const InputError&) {
+    }
   } else if (format == MeshFormat::stl) {
     const Mesh second = read_back(mesh_to_bytes(mesh, format), format, "stl");
     const Mesh third = read_back(mesh_to_bytes(second, format), format, "stl again");

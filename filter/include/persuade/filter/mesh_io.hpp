@@ -65,9 +65,10 @@ struct MeshWriteOptions {
 /// file is left behind. PLY stores every vertex attribute as a vertex
 /// property of the same name (names must be non-empty and free of
 /// whitespace); OBJ/OFF/STL carry positions and faces only (STL as binary
-/// float triangles, which loses vertex sharing). Throws InputError for an
-/// unknown extension or an invalid attribute, RunError when the file cannot
-/// be written.
+/// float triangles, which loses vertex sharing). Throws InputError (naming
+/// `path`) for an unknown extension, an invalid attribute or, for STL and
+/// single-precision PLY, a coordinate beyond the 32-bit float range;
+/// RunError when the file cannot be written.
 void write_mesh(const std::filesystem::path& path, const Mesh& mesh,
                 const MeshWriteOptions& options = {});
 
