@@ -16,6 +16,8 @@ packages=(
   libx11-dev libxrandr-dev libxtst-dev libimgui-dev libstb-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # fuzzing (scripts/fuzz.sh: clang 14 + libFuzzer)
+  clang-14 libclang-rt-14-dev
   # headless display for window tests
   xvfb xauth xdotool x11-utils
 )
