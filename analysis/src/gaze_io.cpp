@@ -384,8 +384,11 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
       }
       if (field == cols.last_needed) {
         if (!cut_line) {
+          // The last line may end without '\n': never look past the text
+          // (a memory-mapped file may end exactly at a page boundary).
           const void* nl =
-              *cell_end == '\n'
+              cell_end == text_end ? nullptr
+              : *cell_end == '\n'
                   ? cell_end
                   : std::memchr(cell_end, '\n', static_cast<std::size_t>(text_end - cell_end));
           pos = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - text.data()) + 1
