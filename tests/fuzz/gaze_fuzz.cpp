@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (format == GazeFormat::asc) {
     PERSUADE_FUZZ_CHECK(recording.eye == "left" || recording.eye == "right" ||
-                        recording.eye == "average");
+                        recording.eye == "average" || recording.eye == "monocular");
   }
   try {
     const double interval_us = estimate_sample_interval_us(t, file_name);

@@ -84,7 +84,7 @@ struct GazeRecording {
   GazeTrace trace;                      ///< samples in input order, time_us strictly increasing
   std::vector<Message> messages;        ///< ASC MSG lines (device_time_us = host_time_us)
   GazeFormat format = GazeFormat::tsv;  ///< the format actually read
-  std::string eye;                      ///< asc: "left", "right" or "average"; empty otherwise
+  std::string eye;  ///< asc: "left", "right", "average" or "monocular" (eye not stated); else empty
 };
 
 /// Reads a gaze file (memory-mapped; no per-line allocation). `file` in
