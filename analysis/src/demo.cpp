@@ -13,13 +13,14 @@ namespace {
 
 constexpr const char* kDemoMarker = "persuade-demo.json";
 
-void check_demo_dir(const fs::path& dir) {
+/// Returns true when it created the folder (so a failure can remove it).
+bool check_demo_dir(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) {
     fs::create_directories(dir, ec);
     if (ec)
       throw RunError(SourceLocation{dir.string(), {}, {}}, "cannot create folder: " + ec.message());
-    return;
+    return true;
   }
   if (!fs::is_directory(dir, ec)) {
     throw InputError(SourceLocation{dir.string(), {}, {}}, "exists and is not a folder");
@@ -28,6 +29,7 @@ void check_demo_dir(const fs::path& dir) {
     throw InputError(SourceLocation{dir.string(), {}, {}},
                      "folder exists and is not a persuade demo folder; choose another -o");
   }
+  return false;
 }
 
 // Generates into a temporary sibling and swaps it onto `study_dir`.
@@ -50,10 +52,7 @@ SyntheticStudy generate_replacing(const fs::path& study_dir, const SyntheticStud
   }
 }
 
-}  // namespace
-
-DemoResult run_demo(const fs::path& dir, const DemoOptions& options, Progress& progress) {
-  check_demo_dir(dir);
+DemoResult run_demo_in(const fs::path& dir, const DemoOptions& options, Progress& progress) {
   DemoResult result;
   result.study = generate_replacing(dir / "study", options.study, progress);
   AnalyzeOptions analysis = options.analysis;
@@ -70,6 +69,20 @@ DemoResult run_demo(const fs::path& dir, const DemoOptions& options, Progress& p
                         {"description", result.study.description}};
   write_file_atomically(dir / kDemoMarker, marker.dump(2) + "\n");
   return result;
+}
+
+}  // namespace
+
+DemoResult run_demo(const fs::path& dir, const DemoOptions& options, Progress& progress) {
+  const bool created = check_demo_dir(dir);
+  try {
+    return run_demo_in(dir, options, progress);
+  } catch (...) {
+    // Bad options are found while generating: leave no empty folder behind.
+    std::error_code ec;
+    if (created) fs::remove_all(dir, ec);
+    throw;
+  }
 }
 
 }  // namespace persuade::analysis
