@@ -216,9 +216,11 @@ void check_store_after(Outcome& o, const fs::path& store, const std::string& sub
                 "the newest committed sample was lost");
     }
     if (expect_complete) {
-      o.require(reader.complete_trials().size() == kTrials,
-                "resumed session has " + std::to_string(reader.complete_trials().size()) +
-                    " complete trials, expected 13");
+      std::size_t complete = 0;  // the store holds every seed's subject
+      for (const auto& trial : reader.complete_trials(true))
+        if (trial.subject_code == subject) ++complete;
+      o.require(complete == kTrials, "resumed session has " + std::to_string(complete) +
+                                         " complete trials, expected 13");
     }
   } catch (const Error& e) {
     o.require(false, std::string("store does not open: ") + e.what());
