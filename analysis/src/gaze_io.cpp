@@ -29,6 +29,14 @@ namespace {
   throw InputError(SourceLocation{std::string(file), line, column}, message);
 }
 
+// Beyond +-2^62 us (146,000 years) a timestamp is a corrupt cell; llround
+// of a value outside int64 is undefined, and later differences overflow.
+constexpr double kMaxTimeUs = 4.611686018427388e18;
+
+bool time_in_range(double time_us) {
+  return std::abs(time_us) <= kMaxTimeUs;
+}
+
 bool is_blank(char c) {
   return c == ' ' || c == '\t' || c == '\r';
 }
@@ -415,6 +423,11 @@ GazeRecording parse_delimited(std::string_view text, std::string_view file,
               "column '" + cols.name[kTime] + "': time must be finite, got '" +
                   std::string(trim_cell(cell_text[kTime])) + "'");
     }
+    if (!time_in_range(t * cols.time_scale_us)) {
+      fail_at(file, line_no, cols.index[kTime] + 1,
+              "column '" + cols.name[kTime] + "': time out of range, got '" +
+                  std::string(trim_cell(cell_text[kTime])) + "'");
+    }
     const auto t_us = static_cast<TimeUs>(std::llround(t * cols.time_scale_us));
     order.check(t_us, trim_cell(cell_text[kTime]), file, line_no, cols.index[kTime] + 1,
                 cols.name[kTime]);
@@ -481,7 +494,8 @@ void parse_asc_message(std::string_view line, std::string_view file, std::int64_
   std::size_t i = 0;
   while (i < rest.size() && !is_blank(rest[i])) ++i;
   double t_ms = 0;
-  if (parse_cell(rest.substr(0, i), t_ms) != CellStatus::ok || !std::isfinite(t_ms)) {
+  if (parse_cell(rest.substr(0, i), t_ms) != CellStatus::ok || !std::isfinite(t_ms) ||
+      !time_in_range(t_ms * 1e3)) {
     fail_at(file, line_no, 2,
             "MSG line: expected a timestamp, got '" + std::string(rest.substr(0, i)) + "'");
   }
@@ -498,6 +512,8 @@ void parse_asc_message(std::string_view line, std::string_view file, std::int64_
       while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
     }
   }
+  if (!time_in_range(t_ms * 1e3))  // the offset moved it out of range
+    fail_at(file, line_no, 2, "MSG line: time out of range");
   const auto t_us = static_cast<TimeUs>(std::llround(t_ms * 1e3));
   messages.push_back(Message{t_us, t_us, std::string(rest)});
 }
@@ -532,7 +548,8 @@ GazeRecording parse_asc(std::string_view text, std::string_view file,
       }
       double v[7] = {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
       for (std::size_t k = 0; k < needed; ++k) {
-        if (parse_asc_value(tok[k], v[k]) == CellStatus::bad || (k == 0 && !std::isfinite(v[0]))) {
+        if (parse_asc_value(tok[k], v[k]) == CellStatus::bad ||
+            (k == 0 && !(std::isfinite(v[0]) && time_in_range(v[0] * 1e3)))) {
           fail_at(file, line_no, static_cast<std::int64_t>(k) + 1,
                   std::string(k == 0 ? "sample time" : "sample value") +
                       ": expected a number or '.', got '" + std::string(tok[k]) + "'");
