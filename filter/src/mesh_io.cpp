@@ -579,6 +579,9 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
     const PlyProperty* indices = (is_face || is_strip) ? find_list(element) : nullptr;
     if ((is_face || is_strip) && !indices)
       fail(source, std::nullopt, "PLY element '" + element.name + "' has no vertex_indices list");
+    // Rows of an element without properties hold no bytes: nothing to read
+    // (and "element e 99999999999" must not spin through empty rows).
+    if (element.properties.empty()) continue;
     for (std::int64_t row = 0; row < element.count; ++row) {
       double position[3] = {0, 0, 0};
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
