@@ -275,7 +275,9 @@ class Bench {
   Outcome kill_and_resume(std::uint64_t seed, double full_s, std::string& detail) {
     Outcome o;
     std::mt19937_64 rng(seed);
-    const double kill_after_s = std::uniform_real_distribution<double>(0.05, full_s)(rng);
+    // Runs vary with the machine's load: stay inside the shortest likely run
+    // so that almost every seed kills a running session.
+    const double kill_after_s = std::uniform_real_distribution<double>(0.05, 0.7 * full_s)(rng);
     const std::string subject = "K" + std::to_string(seed);
     const Child c = spawn_persuade(run_args(subject, false), dir_ / ("kill-" + subject));
     const auto t0 = Wall::now();
