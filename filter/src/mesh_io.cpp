@@ -443,6 +443,8 @@ class PlyValueReader {
     if (encoding_ == PlyEncoding::ascii) return line_;
     return std::nullopt;
   }
+  /// Bytes not read yet; every value takes at least one.
+  std::size_t bytes_left() const { return body_.size() - pos_; }
 
  private:
   double read_ascii(PlyType type) {
@@ -589,6 +591,12 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
         if (property.is_list) {
           const std::int64_t n =
               list_length(reader.read(property.count_type), source, reader.line());
+          // Checked before allocating: a lying length must not allocate (or
+          // zero-fill) gigabytes before the data runs out.
+          if (static_cast<std::uint64_t>(n) > reader.bytes_left())
+            fail(
+                source, reader.line(),
+                "PLY list of " + std::to_string(n) + " values is longer than the rest of the file");
           const bool keep = &property == indices;
           if (keep) list.resize(static_cast<std::size_t>(n));
           for (std::int64_t j = 0; j < n; ++j) {
