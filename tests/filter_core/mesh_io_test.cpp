@@ -281,8 +281,9 @@ TEST(MeshIoErrors, AttributeOfWrongLengthIsRejected) {
   Mesh mesh = icosphere(0);
   mesh.vertex_attributes["saliency"] = Eigen::VectorXd::Zero(3);
   TempDir dir;
-  EXPECT_EQ(error_of([&] { write_mesh(dir / "a.ply", mesh); }),
-            "vertex attribute 'saliency' has 3 values for 12 vertices");
+  EXPECT_EQ(
+      error_of([&] { write_mesh(dir / "a.ply", mesh); }),
+      (dir / "a.ply").string() + ": vertex attribute 'saliency' has 3 values for 12 vertices");
   EXPECT_TRUE(dir.files().empty());
 }
 
