@@ -9,9 +9,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <string_view>
 #include <unordered_map>
@@ -251,6 +253,15 @@ std::int64_t parse_count(std::optional<std::string_view> token, const std::strin
   return *value;
 }
 
+/// How many of `count` items a header declares to reserve room for: never
+/// more than the rest of the file could hold at `min_bytes` each, so a lying
+/// header ("element vertex 9999999999") cannot make the reader allocate
+/// gigabytes before it finds out the data is missing.
+std::size_t plausible_count(std::int64_t count, std::size_t bytes_left, std::size_t min_bytes) {
+  const auto most = static_cast<std::int64_t>(bytes_left / std::max<std::size_t>(min_bytes, 1));
+  return static_cast<std::size_t>(std::min(count, most + 1));
+}
+
 Mesh read_off(std::string_view text, const std::string& source, MeshReadReport* report) {
   Lines lines(text);
   std::string_view line;
@@ -277,7 +288,7 @@ Mesh read_off(std::string_view text, const std::string& source, MeshReadReport* 
   const std::int64_t nf = parse_count(counts_line.next(), source, lines.number(), "face count");
 
   MeshBuilder builder;
-  builder.xyz.reserve(static_cast<std::size_t>(std::min<std::int64_t>(nv, 1 << 26)) * 3);
+  builder.xyz.reserve(plausible_count(nv, text.size(), 6) * 3);  // "0 0 0\n" per vertex
   for (std::int64_t i = 0; i < nv; ++i) {
     if (!next_content_line(lines, line))
       fail(source, lines.number(),
@@ -402,6 +413,10 @@ PlyHeader parse_ply_header(std::string_view bytes, const std::string& source) {
       property.value_type = *value_type;
       const auto name = tokens.next();
       if (!name) fail(source, lines.number(), "PLY property has no name");
+      // A name is a printable word; anything else (NUL, control bytes) would
+      // become a vertex attribute no PLY writer can write back.
+      if (std::any_of(name->begin(), name->end(), [](unsigned char c) { return !std::isprint(c); }))
+        fail(source, lines.number(), "PLY property name has a non-printable character");
       property.name = std::string(*name);
       header.elements.back().properties.push_back(std::move(property));
     } else {
@@ -428,6 +443,8 @@ class PlyValueReader {
     if (encoding_ == PlyEncoding::ascii) return line_;
     return std::nullopt;
   }
+  /// Bytes not read yet; every value takes at least one.
+  std::size_t bytes_left() const { return body_.size() - pos_; }
 
  private:
   double read_ascii(PlyType type) {
@@ -539,6 +556,9 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
     if (is_vertex) {
       if (have_vertices) fail(source, std::nullopt, "PLY file has two vertex elements");
       have_vertices = true;
+      // Every property of a row takes at least one byte.
+      const std::size_t row_capacity = plausible_count(
+          element.count, bytes.size() - header.data_offset, element.properties.size());
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
         const auto& property = element.properties[p];
         if (property.is_list) continue;
@@ -551,16 +571,19 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
         else {
           attribute_slot[p] = static_cast<int>(attributes.size());
           attributes.emplace_back(property.name, std::vector<double>());
-          attributes.back().second.reserve(static_cast<std::size_t>(element.count));
+          attributes.back().second.reserve(row_capacity);
         }
       }
       if (xyz_index[0] < 0 || xyz_index[1] < 0 || xyz_index[2] < 0)
         fail(source, std::nullopt, "PLY vertex element lacks an x, y or z property");
-      builder.xyz.reserve(static_cast<std::size_t>(element.count) * 3);
+      builder.xyz.reserve(row_capacity * 3);
     }
     const PlyProperty* indices = (is_face || is_strip) ? find_list(element) : nullptr;
     if ((is_face || is_strip) && !indices)
       fail(source, std::nullopt, "PLY element '" + element.name + "' has no vertex_indices list");
+    // Rows of an element without properties hold no bytes: nothing to read
+    // (and "element e 99999999999" must not spin through empty rows).
+    if (element.properties.empty()) continue;
     for (std::int64_t row = 0; row < element.count; ++row) {
       double position[3] = {0, 0, 0};
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
@@ -568,6 +591,12 @@ Mesh read_ply(std::string_view bytes, const std::string& source, MeshReadReport*
         if (property.is_list) {
           const std::int64_t n =
               list_length(reader.read(property.count_type), source, reader.line());
+          // Checked before allocating: a lying length must not allocate (or
+          // zero-fill) gigabytes before the data runs out.
+          if (static_cast<std::uint64_t>(n) > reader.bytes_left())
+            fail(
+                source, reader.line(),
+                "PLY list of " + std::to_string(n) + " values is longer than the rest of the file");
           const bool keep = &property == indices;
           if (keep) list.resize(static_cast<std::size_t>(n));
           for (std::int64_t j = 0; j < n; ++j) {
@@ -720,6 +749,17 @@ void append_binary(std::string& out, T value) {
   }
 }
 
+/// 32-bit float formats (STL, single-precision PLY) cannot hold every
+/// double: a coordinate beyond +-FLT_MAX would be written as infinity, a
+/// file no reader accepts back.
+void check_positions_fit_float(const Mesh& mesh, const char* format) {
+  for (Eigen::Index v = 0; v < mesh.vertex_count(); ++v)
+    for (int axis = 0; axis < 3; ++axis)
+      if (std::abs(mesh.V(v, axis)) > std::numeric_limits<float>::max())
+        throw InputError("vertex " + std::to_string(v) + " has a coordinate beyond the range of " +
+                         format + "'s 32-bit floats");
+}
+
 void check_attributes(const Mesh& mesh) {
   for (const auto& [name, values] : mesh.vertex_attributes) {
     if (name.empty() || std::any_of(name.begin(), name.end(), [](unsigned char c) {
@@ -760,6 +800,7 @@ void append_vertex_lines(std::string& out, const Mesh& mesh, const char* prefix)
 
 std::string ply_bytes(const Mesh& mesh, const MeshWriteOptions& options) {
   check_attributes(mesh);
+  if (options.ply_single_precision) check_positions_fit_float(mesh, "single-precision PLY");
   std::string out;
   const char* scalar = options.ply_single_precision ? "float" : "double";
   out += "ply\nformat ";
@@ -826,6 +867,7 @@ std::string off_bytes(const Mesh& mesh) {
 }
 
 std::string stl_bytes(const Mesh& mesh) {
+  check_positions_fit_float(mesh, "STL");
   std::string out(80, '\0');
   const std::string title = "binary STL written by persuade";
   std::copy(title.begin(), title.end(), out.begin());
@@ -906,7 +948,14 @@ std::string mesh_to_bytes(const Mesh& mesh, MeshFormat format, const MeshWriteOp
 void write_mesh(const std::filesystem::path& path, const Mesh& mesh,
                 const MeshWriteOptions& options) {
   const MeshFormat format = mesh_format_from_path(path);
-  write_file_atomically(path, mesh_to_bytes(mesh, format, options));
+  std::string bytes;
+  try {
+    bytes = mesh_to_bytes(mesh, format, options);
+  } catch (const InputError& e) {
+    if (!e.location().file.empty()) throw;
+    throw InputError(SourceLocation{path.string(), {}, {}}, e.message());  // name the output
+  }
+  write_file_atomically(path, bytes);
 }
 
 }  // namespace persuade::filter
