@@ -10,8 +10,16 @@ persuade_module(protocols
     src/mesh_source.cpp
     src/orders.cpp
     src/protocol.cpp
+    src/saliency_change.cpp
     src/session.cpp
     src/stimuli.cpp
     src/toml_section.cpp
+    src/virtual_study.cpp
   PUBLIC_DEPS persuade::core persuade::filter
   PRIVATE_DEPS persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json)
+
+# The paper's protocol compiled in (persuade demo runs from any folder).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/kim-varshney-2008.toml PERSUADE_DEFAULT_PROTOCOL_TEXT)
+configure_file(src/default_protocol.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_protocol.cpp @ONLY)
+target_sources(persuade_protocols PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/default_protocol.cpp)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS kim-varshney-2008.toml)

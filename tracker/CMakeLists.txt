@@ -12,6 +12,7 @@ persuade_module(tracker
     src/emulator.cpp
     src/iscan_protocol.cpp
     src/iscan_tracker.cpp
+    src/lockstep.cpp
     src/ports.cpp
     src/recording.cpp
     src/sim.cpp

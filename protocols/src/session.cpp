@@ -170,7 +170,8 @@ class Runner final : public stimulus::PresenterSink {
   Clock* clock_ = nullptr;
   StimulusManifest manifest_;
   std::unique_ptr<store::RecordingStore> store_;
-  std::unique_ptr<tracker::Tracker> tracker_;
+  std::unique_ptr<tracker::Tracker> owned_tracker_;
+  tracker::Tracker* tracker_ = nullptr;  // owned_tracker_ or SessionOptions::tracker
   std::unique_ptr<stimulus::Presenter> presenter_;
   std::optional<tracker::QuadraticMap> map_;
   tracker::CalibrationSession* calibration_ = nullptr;  // while calibrating
@@ -255,13 +256,21 @@ void Runner::open_devices() {
   topts.clock = clock_;
   if (o_.virtual_subject) topts.sim_gaze = o_.virtual_subject->gaze();
   const std::string uri = o_.tracker_uri.empty() ? p_.tracker_uri : o_.tracker_uri;
-  tracker_ = tracker::open_tracker(uri, topts);
+  if (o_.tracker) {
+    tracker_ = o_.tracker;
+  } else {
+    owned_tracker_ = tracker::open_tracker(uri, topts);
+    tracker_ = owned_tracker_.get();
+  }
   stimulus::PresenterConfig pc;
   pc.width_px = p_.display.width_px;
   pc.height_px = p_.display.height_px;
   pc.fullscreen = o_.fullscreen;
   pc.fallback_refresh_hz = p_.display.refresh_hz;
   pc.frames_log = o_.frames_log;
+  pc.redraw_only_on_change = o_.redraw_only_on_change;
+  // Fast mode moves the clock in the presenter's deadline sleeps: never vsync.
+  if (o_.redraw_only_on_change) pc.allow_vsync = false;
   presenter_ = std::make_unique<stimulus::Presenter>(pc, *clock_, this);
   store::SessionRecord session;
   session.subject_code = o_.subject;
@@ -407,7 +416,7 @@ bool Runner::calibrate() {
   cfg.max_attempts = p_.calibration.max_attempts;
   cfg.send_tracker_commands = tracker_->capabilities().accepts_calibration_commands;
   if (p_.calibration.tracker_points == 0) cfg.tracker_points = {};
-  tracker::CalibrationSession session(cfg, tracker_.get());
+  tracker::CalibrationSession session(cfg, tracker_);
   calibration_ = &session;
   map_.reset();  // calibrate on raw tracker space
   presenter_->set_cursor_visible(true);

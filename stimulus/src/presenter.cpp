@@ -112,6 +112,7 @@ struct Presenter::Impl {
   bool abort_requested = false;
   bool cursor_visible = false;
   bool finished = false;
+  bool content_changed = true;  // since the last drawn frame (redraw_only_on_change)
 
   Impl(const PresenterConfig& c, Clock& k, PresenterSink* s) : config(c), clock(k), sink(s) {
     if (config.virtual_photodiode) config.photodiode = true;
@@ -271,7 +272,9 @@ struct Presenter::Impl {
 
   FrameRecord flip() {
     const std::int64_t frame_number = std::int64_t(frames.size());
-    draw(frame_number);
+    const bool redraw = !config.redraw_only_on_change || config.photodiode || content_changed;
+    content_changed = false;
+    if (redraw) draw(frame_number);
     if (pending_stall_us > 0) {
       clock.sleep_until_us(clock.now_us() + pending_stall_us);
       pending_stall_us = 0;
@@ -296,9 +299,9 @@ struct Presenter::Impl {
       clock.sleep_until_us(record.deadline_us);
     }
     record.before_swap_us = clock.now_us();
-    glfwSwapBuffers(window->handle());
+    if (redraw) glfwSwapBuffers(window->handle());
     record.after_swap_us = clock.now_us();
-    glFinish();
+    if (redraw) glFinish();
     record.flip_us = clock.now_us();
     if (config.virtual_photodiode) record.photodiode_code = read_photodiode();
     if (!frames.empty()) {
@@ -380,16 +383,20 @@ Presenter::~Presenter() {
 }
 
 void Presenter::show_blank() {
+  impl_->content_changed = true;
   impl_->screen = Screen::blank;
 }
 void Presenter::show_fixation() {
+  impl_->content_changed = true;
   impl_->screen = Screen::fixation;
 }
 void Presenter::show_image(const Image& image) {
   impl_->upload_image(image);
+  impl_->content_changed = true;
   impl_->screen = Screen::stimulus;
 }
 void Presenter::show_target(double x_px, double y_px) {
+  impl_->content_changed = true;
   impl_->screen = Screen::target;
   impl_->target_x = x_px;
   impl_->target_y = y_px;

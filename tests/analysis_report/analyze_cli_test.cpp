@@ -153,16 +153,6 @@ TEST_F(AnalyzeCli, RefusesToOverwriteAFolderThatIsNotAReport) {
   EXPECT_EQ(read_text(dir_.path() / "out" / "thesis.tex"), "precious");
 }
 
-TEST(DemoCli, SmallDemoRunsEndToEndAndPrintsJson) {
-  TempDir dir;
-  const auto r = run_persuade({"demo", "-o", (dir / "d").string(), "--subjects", "4", "--json"});
-  ASSERT_EQ(r.exit_status, 0) << r.err;
-  const auto json = nlohmann::json::parse(r.out);
-  EXPECT_EQ(json["subjects"], 4);
-  EXPECT_TRUE(fs::is_regular_file(dir / "d" / "report" / "index.html"));
-  EXPECT_TRUE(fs::is_regular_file(dir / "d" / "study" / "TRIALS.csv"));
-}
-
 TEST(DemoCli, HelpListsAnalyzeAndDemo) {
   const auto r = run_persuade({"--help"});
   EXPECT_NE(r.out.find("analyze"), std::string::npos);

@@ -31,6 +31,7 @@
 
 namespace persuade::tracker {
 class GazeSource;
+class Tracker;
 }
 
 namespace persuade::protocols {
@@ -96,6 +97,13 @@ struct SessionOptions {
   std::filesystem::path frames_log;  ///< presenter --frames-log
   Clock* clock = nullptr;            ///< nullptr: a SteadyClock
   VirtualSubject* virtual_subject = nullptr;
+  /// Use this tracker instead of opening tracker_uri (which then only labels
+  /// the session in the store): not started; the runner starts and stops it.
+  /// Must outlive run_session. The demo's emulated ISCAN chain comes in here.
+  tracker::Tracker* tracker = nullptr;
+  /// Presenter fast mode for virtual subjects: draw only frames whose screen
+  /// content changed (PresenterConfig::redraw_only_on_change).
+  bool redraw_only_on_change = false;
   SessionObserver* observer = nullptr;
   /// Test hook: stop (as if killed) right after this position's stimulus
   /// onset; 0 = never.

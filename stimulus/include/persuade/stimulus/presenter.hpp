@@ -57,6 +57,11 @@ struct PresenterConfig {
   /// ("virtual photodiode", for CI); implies `photodiode`. X11 only.
   bool virtual_photodiode = false;
   std::filesystem::path frames_log;  ///< one TSV line per flip, written by finish()
+  /// Fast (virtual-subject) mode: a flip whose screen content is unchanged
+  /// since the last drawn frame skips drawing, the swap and glFinish (the
+  /// frame is still paced, timestamped and reported). Never with a
+  /// photodiode, whose patch changes every frame.
+  bool redraw_only_on_change = false;
 };
 
 enum class Screen { blank, fixation, stimulus, target };

@@ -1,0 +1,404 @@
+#include "persuade/protocols/virtual_study.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <set>
+
+#include "persuade/core/atomic_output.hpp"
+#include "persuade/core/error.hpp"
+#include "persuade/core/store/store_reader.hpp"
+#include "persuade/core/version.hpp"
+#include "persuade/protocols/orders.hpp"
+#include "persuade/tracker/lockstep.hpp"
+#include "persuade/tracker/sim.hpp"
+
+extern char** environ;
+
+namespace persuade::protocols {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Seconds = std::chrono::duration<double>;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return Seconds(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A slow drift added to where the subject looks, as a head that creeps
+// away from where it was calibrated: offset = rate x device time.
+class DriftingGaze final : public tracker::GazeSource {
+ public:
+  DriftingGaze(std::shared_ptr<tracker::GazeSource> inner, double px_per_s, double direction_rad)
+      : inner_(std::move(inner)),
+        dx_(px_per_s * std::cos(direction_rad)),
+        dy_(px_per_s * std::sin(direction_rad)) {}
+  tracker::ScreenPoint gaze_at(TimeUs t) override {
+    const tracker::ScreenPoint p = inner_->gaze_at(t);
+    const double s = static_cast<double>(std::max<TimeUs>(t, 0)) / 1e6;
+    return {p.x_px + dx_ * s, p.y_px + dy_ * s};
+  }
+
+ private:
+  std::shared_ptr<tracker::GazeSource> inner_;
+  double dx_, dy_;
+};
+
+int balance_period(const Protocol& p) {
+  int period = 1;
+  for (const auto& s : p.image_sets) period = std::lcm(period, static_cast<int>(s.regions.size()));
+  return period;
+}
+
+fs::path write_protocol(const fs::path& dir) {
+  const fs::path file = dir / std::string(kDefaultProtocolFile);
+  const std::string text(default_protocol_text());
+  std::error_code ec;
+  if (!fs::exists(file, ec) || read_file(file) != text) write_file_atomically(file, text);
+  return file;
+}
+
+nlohmann::json orders_json(const OrderPlan& plan) {
+  nlohmann::json subjects = nlohmann::json::array();
+  for (const auto& s : plan.subjects) {
+    nlohmann::json trials = nlohmann::json::array();
+    for (const auto& t : s.trials) {
+      trials.push_back({{"position", t.position},
+                        {"image_set", t.image.is_filler() ? "filler" : t.image.image_set},
+                        {"method", std::string(to_string(t.image.method))},
+                        {"region", t.analysis_region},
+                        {"filler", t.image.is_filler()},
+                        {"image", t.image.key()}});
+    }
+    subjects.push_back({{"order_slot", s.index}, {"trials", trials}});
+  }
+  nlohmann::json checks = nlohmann::json::array();
+  for (const auto& c : plan.checks) {
+    checks.push_back(
+        {{"name", c.name}, {"measured", c.measured}, {"required", c.required}, {"ok", c.ok}});
+  }
+  return {{"seed", plan.seed}, {"subjects", subjects}, {"checks", checks}};
+}
+
+std::string session_key(const VirtualStudyOptions& o, const Protocol& p,
+                        const StimulusManifest& m) {
+  std::string text = "seed=" + std::to_string(o.seed) + "\nrealtime=" + std::to_string(o.realtime) +
+                     "\nprotocol=" + p.sha256 + "\nprogram=" + std::string(version()) +
+                     "\nsubject_model=" + o.subject_model;
+  for (const auto& img : m.images) text += "\n" + img.id.key() + "=" + img.sha256;
+  return sha256_hex(text);
+}
+
+void remove_store(const fs::path& store) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    fs::remove(fs::path(store.string() + suffix), ec);
+  }
+}
+
+// Positions with a complete attempt.
+int complete_positions(const store::StoreReader& reader, const std::string& code) {
+  std::set<int> done;
+  for (const auto& t : reader.trial_attempts(code)) {
+    if (t.status == store::TrialStatus::complete) done.insert(t.position);
+  }
+  return static_cast<int>(done.size());
+}
+
+struct Recruiting {
+  const VirtualStudyOptions& o;
+  VirtualStudyResult& r;
+  const StimulusManifest& manifest;
+
+  RecruitOutcome run_one(const VirtualSubjectParams& params, bool resume) {
+    RecruitOutcome out;
+    out.params = params;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Protocol& p = r.protocol;
+    auto subject = o.make_subject
+                       ? o.make_subject(params, p, manifest)
+                       : make_steered_subject(p.display.width_px, p.display.height_px, params.seed);
+    tracker::EmulatedIscanConfig ec;
+    ec.rate_hz = 60;  // the ISCAN ETL-500's rate (paper §6.2)
+    ec.width_px = p.display.width_px;
+    ec.height_px = p.display.height_px;
+    ec.noise_px = params.eye_noise_px;
+    ec.seed = params.seed ^ 0x9e3779b97f4a7c15ULL;
+    ec.gaze = std::make_shared<DriftingGaze>(subject->gaze(), params.drift_px_per_s,
+                                             params.drift_direction_rad);
+    tracker::LockstepClock lockstep(1'000'000);
+    SteadyClock steady;
+    Clock& clock = o.realtime ? static_cast<Clock&>(steady) : lockstep;
+    tracker::EmulatedIscanTracker chain(ec, clock, o.realtime ? nullptr : &lockstep);
+    SessionOptions so;
+    so.subject = params.code;
+    so.tracker_uri = "iscan:" + chain.pty_path() +
+                     "?rate=60&words=x,y,pupil,seq (in-process ISCAN emulator, " +
+                     (o.realtime ? "real time)" : "lock-step device time)");
+    so.tracker = &chain;
+    so.store = r.store;
+    so.stimuli = r.stimuli_dir;
+    so.resume = resume;
+    so.fullscreen = false;
+    so.clock = &clock;
+    so.virtual_subject = subject.get();
+    so.redraw_only_on_change = !o.realtime;
+    so.observer = o.session_observer;
+    const SessionOutcome s = run_session(p, so);
+    chain.stop();
+    const auto stats = chain.stats();
+    out.excluded = s.excluded;
+    out.exclusion_reason = s.exclusion_reason;
+    out.order_slot = s.order_slot;
+    out.samples = s.samples;
+    out.records_sent = chain.records_sent();
+    out.records_lost = stats.sequence_missing + stats.parse_losses() + stats.queue_overflows;
+    out.device_seconds = static_cast<double>(s.samples) / 60.0;
+    out.recalibrations = s.recalibrations;
+    out.wall_seconds = seconds_since(t0);
+    if (s.aborted) throw RunError("session of " + params.code + " was aborted");
+    return out;
+  }
+
+  void run() {
+    Progress* progress = o.progress;
+    const int limit = o.max_recruits > 0 ? o.max_recruits : 3 * o.subjects + 3;
+    if (progress) progress->stage("sessions", o.subjects);
+    for (int number = 1; r.included < o.subjects; ++number) {
+      if (number > limit) {
+        throw RunError("only " + std::to_string(r.included) + " of " + std::to_string(number - 1) +
+                       " virtual subjects passed validation (wanted " + std::to_string(o.subjects) +
+                       ")");
+      }
+      const VirtualSubjectParams params = draw_subject_params(o.seed, number);
+      RecruitOutcome out;
+      std::optional<store::SubjectRecord> existing;
+      int done = 0;
+      if (fs::exists(r.store)) {
+        const store::StoreReader reader(r.store);
+        existing = reader.subject(params.code);
+        if (existing) done = complete_positions(reader, params.code);
+      }
+      const int trials = r.protocol.ordering.trials;
+      if (existing && (existing->status == store::SubjectStatus::excluded || done >= trials)) {
+        out.params = params;
+        out.reused = true;
+        out.excluded = existing->status == store::SubjectStatus::excluded;
+        out.exclusion_reason = existing->exclusion_reason;
+        out.order_slot = static_cast<int>(existing->order_index);
+      } else {
+        out = run_one(params, existing.has_value());
+      }
+      if (out.excluded) {
+        ++r.excluded;
+        if (progress)
+          progress->note(params.code + " excluded" + (out.reused ? " (earlier run)" : "") + ": " +
+                         out.exclusion_reason);
+      } else {
+        ++r.included;
+      }
+      r.recruits.push_back(out);
+      if (progress) progress->advance(r.included);
+    }
+  }
+};
+
+}  // namespace
+
+VirtualSubjectParams draw_subject_params(std::uint64_t study_seed, int number) {
+  VirtualSubjectParams v;
+  v.number = number;
+  char code[16];
+  std::snprintf(code, sizeof code, "v%03d", number);
+  v.code = code;
+  std::seed_seq seq{static_cast<std::uint32_t>(study_seed),
+                    static_cast<std::uint32_t>(study_seed >> 32),
+                    static_cast<std::uint32_t>(number), 0x5eedu};
+  std::mt19937_64 rng(seq);
+  v.seed = rng();
+  // Eye noise: log-normal, median 2.5 px (0.06 deg), a few noisy eyes.
+  v.eye_noise_px = 2.5 * std::exp(0.5 * std::normal_distribution<double>(0, 1)(rng));
+  // Drift: most subjects hold still; about one in seven creeps away fast
+  // enough to fail the every-point-within-30-px validation rule.
+  const double u = std::uniform_real_distribution<double>(0, 1)(rng);
+  v.drift_px_per_s = u < 0.15 ? 2.0 + 2.0 * u / 0.15 : 0.15 * u;
+  v.drift_direction_rad = std::uniform_real_distribution<double>(0, 2 * std::numbers::pi)(rng);
+  return v;
+}
+
+VirtualStudyResult run_virtual_study(const VirtualStudyOptions& o) {
+  if (o.subjects < 2 || o.subjects > 1000) {
+    throw InputError("--subjects: expected 2 to 1000 included subjects, got " +
+                     std::to_string(o.subjects));
+  }
+  VirtualStudyResult r;
+  r.subject_model = o.subject_model;
+  fs::create_directories(o.dir);
+  Progress* progress = o.progress;
+
+  // Stage 1: protocol + stimuli (cached by protocols::build_stimuli).
+  auto t0 = std::chrono::steady_clock::now();
+  r.protocol_file = write_protocol(o.dir);
+  r.protocol = load_protocol(r.protocol_file);
+  r.stimuli_dir = r.protocol.resolve(r.protocol.stimulus_dir);
+  r.store = r.protocol.resolve(r.protocol.store);
+  BuildOptions bo;
+  bo.directory = r.stimuli_dir;
+  bo.progress = progress;
+  const StimulusManifest manifest = build_stimuli(r.protocol, bo, &r.stimuli);
+  r.stimuli_seconds = seconds_since(t0);
+
+  // Stage 2: counterbalanced orders (the runner assigns them by slot).
+  t0 = std::chrono::steady_clock::now();
+  if (progress) progress->stage("orders", 1);
+  const int period = balance_period(r.protocol);
+  const int slots = (o.subjects + period - 1) / period * period;
+  const OrderPlan plan = generate_orders(r.protocol, slots, r.protocol.ordering.seed);
+  r.orders_json = o.dir / "orders.json";
+  write_file_atomically(r.orders_json, orders_json(plan).dump(2) + "\n");
+  if (progress) progress->advance(1);
+  r.orders_seconds = seconds_since(t0);
+
+  // Stage 3: sessions. A store from other session parameters is replaced.
+  t0 = std::chrono::steady_clock::now();
+  r.session_key = session_key(o, r.protocol, manifest);
+  const fs::path key_file = o.dir / "sessions.json";
+  std::string old_key;
+  std::error_code ec;
+  if (fs::exists(key_file, ec)) {
+    try {
+      old_key = nlohmann::json::parse(read_file(key_file)).value("session_key", "");
+    } catch (const nlohmann::json::exception&) {
+      old_key.clear();
+    }
+  }
+  r.store_reused = old_key == r.session_key && fs::exists(r.store, ec);
+  if (!r.store_reused) remove_store(r.store);
+  write_file_atomically(key_file, nlohmann::json{{"session_key", r.session_key},
+                                                 {"seed", o.seed},
+                                                 {"realtime", o.realtime},
+                                                 {"subject_model", o.subject_model},
+                                                 {"protocol_sha256", r.protocol.sha256},
+                                                 {"program_version", std::string(version())}}
+                                          .dump(2) +
+                                      "\n");
+  Recruiting{o, r, manifest}.run();
+  r.sessions_seconds = seconds_since(t0);
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+
+namespace {
+
+// True when an X server accepts a connection on display `number` (its Unix
+// socket, filesystem or abstract).
+bool x_server_answers(int number) {
+  const std::string path = "/tmp/.X11-unix/X" + std::to_string(number);
+  for (bool abstract : {false, true}) {
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) return false;
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    const std::size_t offset = abstract ? 1 : 0;
+    std::memcpy(addr.sun_path + offset, path.c_str(), path.size());
+    const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + offset + path.size());
+    const bool ok = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), len) == 0;
+    ::close(fd);
+    if (ok) return true;
+  }
+  return false;
+}
+
+// Starts `Xvfb -displayfd`; returns its pid and display number, or pid 0.
+std::pair<pid_t, int> spawn_xvfb() {
+  int fds[2];
+  if (::pipe(fds) != 0) return {0, -1};
+  const std::string fd_arg = std::to_string(fds[1]);
+  const char* argv[] = {"Xvfb",         "-displayfd", fd_arg.c_str(), "-screen",  "0",
+                        "1280x1024x24", "-nolisten",  "tcp",          "-noreset", nullptr};
+  pid_t pid = 0;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  const int rc = posix_spawnp(&pid, "Xvfb", &actions, nullptr, const_cast<char**>(argv), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    return {0, -1};
+  }
+  char buffer[32] = {};
+  const ssize_t n = ::read(fds[0], buffer, sizeof buffer - 1);
+  ::close(fds[0]);
+  const int number = n > 0 ? std::atoi(buffer) : -1;
+  // A display number another server is just giving up can be reported:
+  // make sure this one answers.
+  for (int i = 0; number >= 0 && i < 40; ++i) {
+    if (x_server_answers(number)) return {pid, number};
+    ::usleep(50'000);
+  }
+  ::kill(pid, SIGTERM);
+  ::waitpid(pid, nullptr, 0);
+  return {pid, -1};
+}
+
+}  // namespace
+
+XDisplayLease::XDisplayLease(bool private_server) {
+  const char* current = std::getenv("DISPLAY");
+  had_previous_ = current != nullptr;
+  if (current) previous_ = current;
+  if (!private_server && current && *current) {
+    display_ = current;
+    return;
+  }
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const auto [pid, number] = spawn_xvfb();
+    if (pid == 0) break;  // no Xvfb installed
+    if (number < 0) continue;
+    pid_ = pid;
+    display_ = ":" + std::to_string(number);
+    ::setenv("DISPLAY", display_.c_str(), 1);
+    return;
+  }
+  if (current && *current) {
+    display_ = current;
+    return;
+  }
+  throw RunError(
+      "the presenter needs an X display: DISPLAY is not set and Xvfb could not be started "
+      "(install xvfb)");
+}
+
+XDisplayLease::~XDisplayLease() {
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    ::waitpid(pid_, nullptr, 0);
+    if (had_previous_) {
+      ::setenv("DISPLAY", previous_.c_str(), 1);
+    } else {
+      ::unsetenv("DISPLAY");
+    }
+  }
+}
+
+}  // namespace persuade::protocols

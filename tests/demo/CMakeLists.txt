@@ -1,0 +1,10 @@
+persuade_test(demo_chain_tests
+  SOURCES lockstep_chain_test.cpp
+  LIBS persuade::tracker
+  LABELS demo)
+
+find_package(nlohmann_json REQUIRED)
+persuade_test(demo_cli_tests
+  SOURCES demo_cli_test.cpp
+  LIBS persuade::core persuade_test_support nlohmann_json::nlohmann_json
+  LABELS "demo;slow;window")

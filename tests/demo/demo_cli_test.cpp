@@ -1,0 +1,150 @@
+// `persuade demo` end to end on a reduced study (4 and 2 subjects): every
+// stage through the real presenter (private Xvfb), the emulated ISCAN chain,
+// the store, the analysis and BIDS.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "persuade/core/store/store_reader.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using persuade::testing::read_text;
+using persuade::testing::run_persuade;
+using persuade::testing::TempDir;
+
+namespace {
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text(file));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// Every row's value in each named column parses as a finite number.
+void expect_finite_columns(const fs::path& file, const std::vector<std::string>& columns,
+                           std::size_t min_rows,
+                           const std::pair<std::string, std::string>& only = {}) {
+  const auto rows = read_csv(file);
+  ASSERT_GT(rows.size(), min_rows) << file;
+  const auto& header = rows.front();
+  const auto index = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name << " in " << file;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  std::size_t checked = 0;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    if (!only.first.empty() && rows[r][index(only.first)] != only.second) continue;
+    ++checked;
+    for (const auto& c : columns) {
+      const std::string& cell = rows[r].at(index(c));
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      EXPECT_TRUE(end != cell.c_str() && std::isfinite(v))
+          << file.filename() << " row " << r << " column " << c << " = '" << cell << "'";
+    }
+  }
+  EXPECT_GE(checked, min_rows) << file;
+}
+
+void expect_png(const fs::path& file) {
+  ASSERT_TRUE(fs::is_regular_file(file)) << file;
+  const std::string bytes = read_text(file);
+  ASSERT_GT(bytes.size(), 1000u) << file;
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << file;
+}
+
+nlohmann::json run_demo(const fs::path& dir, int subjects, int seed) {
+  const auto r = run_persuade({"demo", "-o", dir.string(), "--subjects", std::to_string(subjects),
+                               "--seed", std::to_string(seed), "--json"});
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  return r.exit_status == 0 ? nlohmann::json::parse(r.out) : nlohmann::json{};
+}
+
+}  // namespace
+
+TEST(DemoCli, FourSubjectStudyRunsEveryStageAndASecondRunReusesIt) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "demo";
+  const auto j = run_demo(dir, 4, 3);
+  ASSERT_FALSE(j.is_null());
+  EXPECT_EQ(j["included_subjects"], 4);
+  EXPECT_EQ(j["records_lost"], 0);
+  EXPECT_EQ(j["sessions_run"].get<int>(), 4 + j["excluded_subjects"].get<int>());
+
+  // Tables 1-3 with finite values.
+  expect_finite_columns(dir / "report" / "table1.csv", {"F", "p", "df", "df_error"}, 5,
+                        {"design", "between"});
+  expect_finite_columns(dir / "report" / "table2.csv", {"t", "df", "p", "mean_diff"}, 9);
+  expect_finite_columns(dir / "report" / "table3.csv", {"mean_dwell_s"}, 9);
+  const std::string index = read_text(dir / "index.html");
+  for (const char* heading : {"Table 1", "Table 2", "Table 3", "Fig. 6", "Fig. 4", "Confound check",
+                              "Subjects and exclusions", "Parameters"}) {
+    EXPECT_NE(index.find(heading), std::string::npos) << heading;
+  }
+  // Figures: Fig. 6 bars, a Fig. 7 heat map per stimulus seen, Fig. 4.
+  expect_png(dir / "report" / "fig6_roi_fixation.png");
+  int heatmaps = 0;
+  for (const auto& e : fs::directory_iterator(dir / "report" / "heatmaps")) {
+    expect_png(e.path());
+    ++heatmaps;
+  }
+  EXPECT_GE(heatmaps, 9);
+  int fig4 = 0;
+  for (const auto& e : fs::directory_iterator(dir / "figures")) {
+    if (e.path().extension() != ".png") continue;
+    expect_png(e.path());
+    ++fig4;
+  }
+  EXPECT_EQ(fig4, 6);
+  // Confound check: one row per study image and region mask (15 x 2).
+  EXPECT_EQ(read_csv(dir / "confounds.csv").size(), 31u);
+  EXPECT_TRUE(fs::is_regular_file(dir / "bids" / "dataset_description.json"));
+
+  // Second run: stimuli, sessions and Fig. 4 reused; same tables.
+  const std::string table2 = read_text(dir / "report" / "table2.csv");
+  const auto again = run_demo(dir, 4, 3);
+  ASSERT_FALSE(again.is_null());
+  EXPECT_EQ(again["sessions_run"], 0);
+  EXPECT_EQ(read_text(dir / "report" / "table2.csv"), table2);
+}
+
+TEST(DemoCli, SameSeedGivesIdenticalStoreSamples) {
+  TempDir tmp;
+  ASSERT_FALSE(run_demo(tmp.path() / "a", 2, 9).is_null());
+  ASSERT_FALSE(run_demo(tmp.path() / "b", 2, 9).is_null());
+  const persuade::store::StoreReader a(tmp.path() / "a" / "study.sqlite");
+  const persuade::store::StoreReader b(tmp.path() / "b" / "study.sqlite");
+  const auto sa = a.sessions(), sb = b.sessions();
+  ASSERT_EQ(sa.size(), sb.size());
+  ASSERT_GE(sa.size(), 2u);
+  for (std::size_t i = 0; i < sa.size(); ++i) {
+    const auto x = a.raw_samples(sa[i].id), y = b.raw_samples(sb[i].id);
+    ASSERT_EQ(x.size(), y.size()) << "session " << i;
+    ASSERT_GT(x.size(), 3000u);
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      ASSERT_EQ(x[k].device_time_us, y[k].device_time_us) << k;
+      ASSERT_EQ(x[k].raw_x, y[k].raw_x) << k;
+      ASSERT_EQ(x[k].raw_y, y[k].raw_y) << k;
+      ASSERT_EQ(x[k].x_px, y[k].x_px) << k;
+    }
+  }
+  // Trials and their onsets agree too.
+  const auto ta = a.complete_trials(), tb = b.complete_trials();
+  ASSERT_EQ(ta.size(), tb.size());
+  for (std::size_t i = 0; i < ta.size(); ++i) {
+    EXPECT_EQ(ta[i].image, tb[i].image);
+    EXPECT_EQ(ta[i].onset_device_us, tb[i].onset_device_us);
+  }
+}

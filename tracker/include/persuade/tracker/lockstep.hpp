@@ -1,0 +1,122 @@
+#pragma once
+// The emulated ISCAN chain for virtual subjects, and the lock-step clock
+// that lets it run on device time as fast as the machine allows without
+// losing a record or depending on machine load (docs/tracker.md, "The
+// emulated chain").
+//
+//   screen gaze (GazeSource) -> VirtualEye (the sim: distortion, eye noise)
+//   -> ISCAN records on a pty (Emulator, own thread) -> the real iscan:
+//   driver (IscanTracker, own thread) -> pull() -> calibration -> store
+//
+// Lock-step rule (fast mode). One thread, the *leader* (the one that
+// constructed the LockstepClock: the session runner / presenter), moves
+// time; every other thread that sleeps on the clock (the emulator) blocks
+// until the leader's time reaches its deadline. The emulator writes record
+// k only once the leader's time reaches start + round(k x period). When the
+// leader advances to T, it waits until the driver has delivered every
+// record due by T (all k with start + round(k x period) <= T) before
+// sleep_until_us returns. So each presenter frame sees exactly the records
+// of its time, host times are the frame times at which records arrived,
+// and a seed gives identical samples whatever the machine load. Real time
+// spent in the barrier is bounded (RunError after `barrier_timeout_ms`).
+//
+// Command bytes (calibration) sent by the leader at time T reach the
+// emulator before it writes its next record: the emulator reads its pty
+// only after waking, and a read of a pty flushes pending input first.
+//
+// Real-time mode: a SteadyClock; the emulator paces itself on absolute
+// deadlines like a tracker; no barrier.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "persuade/core/clock.hpp"
+#include "persuade/tracker/tracker.hpp"
+
+namespace persuade::tracker {
+
+class GazeSource;
+class Emulator;
+class IscanTracker;
+
+/// A clock moved by one leader thread; other threads' sleeps wait for it.
+/// Thread safety: now_us from any thread; sleep_until_us from the leader
+/// advances, from other threads blocks; set_barrier / release from the
+/// leader.
+class LockstepClock final : public Clock {
+ public:
+  explicit LockstepClock(TimeUs start_us = 1'000'000);
+  TimeUs now_us() const override { return now_.load(std::memory_order_acquire); }
+  void sleep_until_us(TimeUs deadline) override;
+  /// Called on the leader after every advance, with the new time; it
+  /// returns when whatever the followers owe for that time has arrived.
+  void set_barrier(std::function<void(TimeUs)> barrier);
+  /// Lets every follower sleep return at once from now on (shutdown).
+  void release_followers();
+
+ private:
+  std::atomic<TimeUs> now_;
+  std::thread::id leader_;
+  std::mutex mutex_;
+  std::condition_variable advanced_;
+  bool released_ = false;
+  std::function<void(TimeUs)> barrier_;
+};
+
+struct EmulatedIscanConfig {
+  double rate_hz = 60;
+  int width_px = 1280;  ///< screen the virtual eye looks at
+  int height_px = 1024;
+  double noise_px = 0;  ///< eye noise, SD per axis on the screen side (VirtualEye)
+  std::uint64_t seed = 1;
+  std::shared_ptr<GazeSource> gaze;  ///< where the eye looks (required)
+  /// Where the emulator's pty symlink goes (a fresh unique name is made in
+  /// it); empty = the system temporary folder.
+  std::filesystem::path link_dir;
+  int barrier_timeout_ms = 10'000;  ///< fast mode: give up waiting for a record
+};
+
+/// A Tracker that owns an in-process ISCAN Emulator on a pty and the real
+/// iscan: driver reading it. With a LockstepClock it runs in lock step (see
+/// above); with any other clock in real time. Records carry a sequence word
+/// (word 3), so stats().sequence_missing counts every lost record.
+/// Thread safety: as Tracker; construct and use it on the leader thread.
+class EmulatedIscanTracker final : public Tracker {
+ public:
+  /// `lockstep` may be null (real time on `clock`). Throws RunError when no
+  /// pty can be created.
+  EmulatedIscanTracker(EmulatedIscanConfig config, Clock& clock, LockstepClock* lockstep);
+  ~EmulatedIscanTracker() override;
+  void start() override;
+  void stop() override;
+  std::size_t pull(std::span<TrackerSample> out) override;
+  std::vector<Message> pull_messages() override;
+  void send_command(std::uint8_t byte) override;
+  Capabilities capabilities() const override;
+  TrackerStats stats() const override;
+  /// Records the emulator wrote (complete) and records the driver delivered.
+  std::int64_t records_sent() const;
+  std::int64_t records_delivered() const;
+  std::string pty_path() const;
+
+ private:
+  void wait_delivered(TimeUs now);
+
+  EmulatedIscanConfig config_;
+  Clock& clock_;
+  LockstepClock* lockstep_;
+  std::filesystem::path link_;
+  std::unique_ptr<Emulator> emulator_;
+  std::unique_ptr<IscanTracker> driver_;
+  std::thread emulator_thread_;
+  TimeUs start_us_ = 0;
+  double period_us_ = 0;
+  bool running_ = false;
+};
+
+}  // namespace persuade::tracker

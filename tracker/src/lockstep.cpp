@@ -1,0 +1,186 @@
+#include "persuade/tracker/lockstep.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "persuade/core/error.hpp"
+#include "persuade/tracker/emulator.hpp"
+#include "persuade/tracker/iscan_tracker.hpp"
+
+namespace persuade::tracker {
+namespace fs = std::filesystem;
+
+LockstepClock::LockstepClock(TimeUs start_us)
+    : now_(start_us), leader_(std::this_thread::get_id()) {}
+
+void LockstepClock::sleep_until_us(TimeUs deadline) {
+  if (std::this_thread::get_id() == leader_) {
+    if (deadline > now_us()) {
+      {
+        std::lock_guard lock(mutex_);
+        now_.store(deadline, std::memory_order_release);
+      }
+      advanced_.notify_all();
+    }
+    if (barrier_) barrier_(now_us());
+    return;
+  }
+  std::unique_lock lock(mutex_);
+  advanced_.wait(lock, [&] { return released_ || now_us() >= deadline; });
+}
+
+void LockstepClock::set_barrier(std::function<void(TimeUs)> barrier) {
+  barrier_ = std::move(barrier);
+}
+
+void LockstepClock::release_followers() {
+  {
+    std::lock_guard lock(mutex_);
+    released_ = true;
+  }
+  advanced_.notify_all();
+}
+
+namespace {
+
+fs::path unique_link(const fs::path& dir) {
+  static std::atomic<int> counter{0};
+  const fs::path base = dir.empty() ? fs::temp_directory_path() : dir;
+  return base / ("persuade-iscan-" + std::to_string(::getpid()) + "-" +
+                 std::to_string(counter.fetch_add(1)));
+}
+
+// How many records k >= 0 are due by `elapsed_us` after record 0, with record
+// k due at round(k x period) (the emulator's rounding).
+std::int64_t records_due(TimeUs elapsed_us, double period_us) {
+  if (elapsed_us < 0) return 0;
+  auto k = static_cast<std::int64_t>(std::floor(static_cast<double>(elapsed_us) / period_us));
+  const auto due = [&](std::int64_t i) {
+    return std::llround(static_cast<double>(i) * period_us) <= elapsed_us;
+  };
+  while (due(k + 1)) ++k;
+  while (k >= 0 && !due(k)) --k;
+  return k + 1;
+}
+
+constexpr int kSequenceWord = 3;
+
+}  // namespace
+
+EmulatedIscanTracker::EmulatedIscanTracker(EmulatedIscanConfig config, Clock& clock,
+                                           LockstepClock* lockstep)
+    : config_(std::move(config)), clock_(clock), lockstep_(lockstep) {
+  if (!config_.gaze) throw InputError("emulated tracker: a gaze source is required");
+  period_us_ = 1e6 / config_.rate_hz;
+  link_ = unique_link(config_.link_dir);
+  EmulatorConfig e;
+  e.link = link_;
+  e.rate_hz = config_.rate_hz;
+  e.word_count = kSequenceWord + 1;
+  e.sequence_word = kSequenceWord;
+  e.seed = config_.seed;
+  // In lock step the stream starts when the emulator thread starts (after
+  // the driver has opened the port), so record 0 is due exactly at start.
+  e.wait_for_start = lockstep_ == nullptr;
+  e.gaze = config_.gaze;
+  e.width_px = config_.width_px;
+  e.height_px = config_.height_px;
+  e.noise_px = config_.noise_px;
+  emulator_ = std::make_unique<Emulator>(std::move(e), clock_);
+  IscanConfig d;
+  d.path = link_.string();
+  d.rate_hz = config_.rate_hz;
+  d.format.roles = {WordRole::x, WordRole::y, WordRole::pupil, WordRole::sequence};
+  d.realtime_priority = false;
+  driver_ = std::make_unique<IscanTracker>(std::move(d), clock_);
+}
+
+EmulatedIscanTracker::~EmulatedIscanTracker() {
+  try {
+    stop();
+  } catch (...) {
+    // Destructors must not throw; stop() reports to callers who want it.
+  }
+}
+
+void EmulatedIscanTracker::start() {
+  if (running_) return;
+  if (lockstep_ == nullptr) {
+    emulator_thread_ = std::thread([this] { emulator_->run(); });
+    driver_->start();
+    running_ = true;
+    return;
+  }
+  driver_->start();
+  start_us_ = clock_.now_us();
+  emulator_thread_ = std::thread([this] { emulator_->run(); });
+  running_ = true;
+  wait_delivered(start_us_);
+  lockstep_->set_barrier([this](TimeUs now) { wait_delivered(now); });
+}
+
+void EmulatedIscanTracker::wait_delivered(TimeUs now) {
+  const std::int64_t due = records_due(now - start_us_, period_us_);
+  const auto give_up =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.barrier_timeout_ms);
+  for (int spins = 0; driver_->stats().records < due; ++spins) {
+    if (spins < 64) {
+      std::this_thread::yield();
+    } else {
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+      if (std::chrono::steady_clock::now() > give_up) {
+        throw RunError("emulated tracker: record " + std::to_string(due - 1) +
+                       " did not arrive through the pty within " +
+                       std::to_string(config_.barrier_timeout_ms) + " ms");
+      }
+    }
+  }
+}
+
+void EmulatedIscanTracker::stop() {
+  if (!running_) return;
+  running_ = false;
+  if (lockstep_) lockstep_->set_barrier({});
+  driver_->stop();
+  emulator_->request_stop();
+  if (lockstep_) lockstep_->release_followers();
+  if (emulator_thread_.joinable()) emulator_thread_.join();
+}
+
+std::size_t EmulatedIscanTracker::pull(std::span<TrackerSample> out) {
+  return driver_->pull(out);
+}
+
+std::vector<Message> EmulatedIscanTracker::pull_messages() {
+  return driver_->pull_messages();
+}
+
+void EmulatedIscanTracker::send_command(std::uint8_t byte) {
+  driver_->send_command(byte);
+}
+
+Capabilities EmulatedIscanTracker::capabilities() const {
+  Capabilities c = driver_->capabilities();
+  c.realtime = lockstep_ == nullptr;
+  return c;
+}
+
+TrackerStats EmulatedIscanTracker::stats() const {
+  return driver_->stats();
+}
+
+std::int64_t EmulatedIscanTracker::records_sent() const {
+  return emulator_->summary().records_sent;
+}
+
+std::int64_t EmulatedIscanTracker::records_delivered() const {
+  return driver_->stats().records;
+}
+
+std::string EmulatedIscanTracker::pty_path() const {
+  return emulator_->pty_path();
+}
+
+}  // namespace persuade::tracker
