@@ -2,13 +2,17 @@
 # (with the tracker, stimulus and store) the session runner.
 find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs saliency)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 
 persuade_module(protocols
   SOURCES
     src/check.cpp
     src/mesh_source.cpp
+    src/observer.cpp
+    src/observer_maps.cpp
     src/orders.cpp
+    src/predict.cpp
     src/protocol.cpp
     src/saliency_change.cpp
     src/session.cpp
@@ -16,7 +20,10 @@ persuade_module(protocols
     src/toml_section.cpp
     src/virtual_study.cpp
   PUBLIC_DEPS persuade::core persuade::filter
-  PRIVATE_DEPS persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS persuade::analysis persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json
+    opencv_core opencv_imgproc opencv_imgcodecs opencv_saliency)
+# OpenCV (image saliency of the virtual observers) stays out of the public headers.
+target_include_directories(persuade_protocols SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The paper's protocol compiled in (persuade demo runs from any folder).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/kim-varshney-2008.toml PERSUADE_DEFAULT_PROTOCOL_TEXT)
