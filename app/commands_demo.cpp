@@ -111,8 +111,10 @@ analysis::DemoReportInput report_input(const DemoArgs& a,
     row.reason = r.exclusion_reason;
     row.order_slot = r.order_slot;
     row.reused = r.reused;
-    row.eye_noise_px = r.params.eye_noise_px;
-    row.drift_px_per_s = r.params.drift_px_per_s;
+    const double px_per_deg = study.protocol.display.pixels_per_degree_at_centre();
+    row.eye_noise_px = r.params.observer.noise_sd_deg * px_per_deg;
+    row.target_error_px = r.params.observer.target_error_deg * px_per_deg;
+    row.drift_px_per_s = r.params.observer.calibration_drift_deg_per_min * px_per_deg / 60;
     row.samples = r.samples;
     row.records_lost = r.records_lost;
     row.wall_seconds = r.wall_seconds;
@@ -151,7 +153,9 @@ void run(const DemoArgs& a) {
                                                .dump(2) +
                                            "\n");
   const auto progress = make_terminal_progress(a.json);
-  const protocols::XDisplayLease display(true);
+  // The private Xvfb lives only through the sessions: the stimulus build and
+  // Fig. 4 render with EGL, which must not connect to it.
+  auto display = std::make_unique<protocols::XDisplayLease>(true);
 
   protocols::VirtualStudyOptions vo;
   vo.dir = dir;
@@ -159,7 +163,9 @@ void run(const DemoArgs& a) {
   vo.seed = a.seed;
   vo.realtime = a.realtime;
   vo.progress = progress.get();
+  vo.display = display.get();
   const protocols::VirtualStudyResult study = protocols::run_virtual_study(vo);
+  display.reset();
 
   // Stage 4: analysis of the store, then the demo's own report.
   auto t0 = std::chrono::steady_clock::now();

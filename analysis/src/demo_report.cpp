@@ -308,14 +308,15 @@ void recruits(std::ostringstream& h, const DemoReportInput& in) {
     << in.analysed_trials << " trials analysed, " << in.excluded_trials
     << " excluded by the track-loss rule.</p>\n"
        "<table><tr><th>Subject</th><th>status</th><th>order slot</th><th>eye noise px</th>"
-       "<th>drift px/s</th><th>recalibrations</th><th>samples</th><th>records lost</th>"
+       "<th>landing error px</th><th>drift "
+       "px/s</th><th>recalibrations</th><th>samples</th><th>records lost</th>"
        "<th>wall s</th></tr>\n";
   for (const auto& r : in.recruits) {
     h << "<tr><td>" << esc(r.code) << "</td><td>"
       << (r.excluded ? "excluded: " + esc(r.reason) : std::string("included"))
       << (r.reused ? " (from an earlier run)" : "") << "</td><td>" << r.order_slot + 1
-      << "</td><td>" << num(r.eye_noise_px, 2) << "</td><td>" << num(r.drift_px_per_s, 2)
-      << "</td><td>" << r.recalibrations << "</td><td>"
+      << "</td><td>" << num(r.eye_noise_px, 2) << "</td><td>" << num(r.target_error_px, 2)
+      << "</td><td>" << num(r.drift_px_per_s, 3) << "</td><td>" << r.recalibrations << "</td><td>"
       << (r.reused ? "" : std::to_string(r.samples)) << "</td><td>"
       << (r.reused ? "" : std::to_string(r.records_lost)) << "</td><td>"
       << (r.reused ? "" : num(r.wall_seconds, 1)) << "</td></tr>\n";

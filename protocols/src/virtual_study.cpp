@@ -10,15 +10,13 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstddef>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <numeric>
 #include <optional>
-#include <random>
 #include <set>
 
 #include "persuade/core/atomic_output.hpp"
@@ -41,25 +39,6 @@ using Seconds = std::chrono::duration<double>;
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return Seconds(std::chrono::steady_clock::now() - t0).count();
 }
-
-// A slow drift added to where the subject looks, as a head that creeps
-// away from where it was calibrated: offset = rate x device time.
-class DriftingGaze final : public tracker::GazeSource {
- public:
-  DriftingGaze(std::shared_ptr<tracker::GazeSource> inner, double px_per_s, double direction_rad)
-      : inner_(std::move(inner)),
-        dx_(px_per_s * std::cos(direction_rad)),
-        dy_(px_per_s * std::sin(direction_rad)) {}
-  tracker::ScreenPoint gaze_at(TimeUs t) override {
-    const tracker::ScreenPoint p = inner_->gaze_at(t);
-    const double s = static_cast<double>(std::max<TimeUs>(t, 0)) / 1e6;
-    return {p.x_px + dx_ * s, p.y_px + dy_ * s};
-  }
-
- private:
-  std::shared_ptr<tracker::GazeSource> inner_;
-  double dx_, dy_;
-};
 
 int balance_period(const Protocol& p) {
   int period = 1;
@@ -126,23 +105,24 @@ struct Recruiting {
   const VirtualStudyOptions& o;
   VirtualStudyResult& r;
   const StimulusManifest& manifest;
+  std::shared_ptr<AttentionMapCache> maps = std::make_shared<AttentionMapCache>();
 
   RecruitOutcome run_one(const VirtualSubjectParams& params, bool resume) {
     RecruitOutcome out;
     out.params = params;
     const auto t0 = std::chrono::steady_clock::now();
+    if (o.display) o.display->ensure();
     const Protocol& p = r.protocol;
     auto subject = o.make_subject
                        ? o.make_subject(params, p, manifest)
-                       : make_steered_subject(p.display.width_px, p.display.height_px, params.seed);
+                       : std::make_unique<VirtualObserver>(params.observer, p.display, maps);
     tracker::EmulatedIscanConfig ec;
     ec.rate_hz = 60;  // the ISCAN ETL-500's rate (paper §6.2)
     ec.width_px = p.display.width_px;
     ec.height_px = p.display.height_px;
-    ec.noise_px = params.eye_noise_px;
+    ec.noise_px = 0;  // the observer's own fixational noise is the eye's
     ec.seed = params.seed ^ 0x9e3779b97f4a7c15ULL;
-    ec.gaze = std::make_shared<DriftingGaze>(subject->gaze(), params.drift_px_per_s,
-                                             params.drift_direction_rad);
+    ec.gaze = subject->gaze();
     tracker::LockstepClock lockstep(1'000'000);
     SteadyClock steady;
     Clock& clock = o.realtime ? static_cast<Clock&>(steady) : lockstep;
@@ -228,18 +208,8 @@ VirtualSubjectParams draw_subject_params(std::uint64_t study_seed, int number) {
   char code[16];
   std::snprintf(code, sizeof code, "v%03d", number);
   v.code = code;
-  std::seed_seq seq{static_cast<std::uint32_t>(study_seed),
-                    static_cast<std::uint32_t>(study_seed >> 32),
-                    static_cast<std::uint32_t>(number), 0x5eedu};
-  std::mt19937_64 rng(seq);
-  v.seed = rng();
-  // Eye noise: log-normal, median 2.5 px (0.06 deg), a few noisy eyes.
-  v.eye_noise_px = 2.5 * std::exp(0.5 * std::normal_distribution<double>(0, 1)(rng));
-  // Drift: most subjects hold still; about one in seven creeps away fast
-  // enough to fail the every-point-within-30-px validation rule.
-  const double u = std::uniform_real_distribution<double>(0, 1)(rng);
-  v.drift_px_per_s = u < 0.15 ? 2.0 + 2.0 * u / 0.15 : 0.15 * u;
-  v.drift_direction_rad = std::uniform_real_distribution<double>(0, 2 * std::numbers::pi)(rng);
+  v.observer = observer_population(number, study_seed).back();
+  v.seed = v.observer.seed;
   return v;
 }
 
@@ -367,21 +337,32 @@ XDisplayLease::XDisplayLease(bool private_server) {
   const char* current = std::getenv("DISPLAY");
   had_previous_ = current != nullptr;
   if (current) previous_ = current;
-  if (!private_server && current && *current) {
-    display_ = current;
-    return;
+  private_ = private_server || current == nullptr || *current == '\0';
+  if (!private_) display_ = current;
+}
+
+void XDisplayLease::ensure() {
+  if (!private_) return;
+  if (pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0 && x_server_answers(number_)) return;
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = 0;
   }
   for (int attempt = 0; attempt < 3; ++attempt) {
     const auto [pid, number] = spawn_xvfb();
     if (pid == 0) break;  // no Xvfb installed
     if (number < 0) continue;
     pid_ = pid;
+    number_ = number;
     display_ = ":" + std::to_string(number);
     ::setenv("DISPLAY", display_.c_str(), 1);
     return;
   }
-  if (current && *current) {
-    display_ = current;
+  if (had_previous_ && !previous_.empty()) {
+    private_ = false;
+    display_ = previous_;
+    ::setenv("DISPLAY", display_.c_str(), 1);
     return;
   }
   throw RunError(

@@ -8,3 +8,8 @@ persuade_test(demo_cli_tests
   SOURCES demo_cli_test.cpp
   LIBS persuade::core persuade_test_support nlohmann_json::nlohmann_json
   LABELS "demo;slow;window")
+
+persuade_test(demo_offline_tests
+  SOURCES planted_bias_test.cpp offline_study.cpp virtual_observer_factory.cpp
+  LIBS persuade::protocols persuade::analysis persuade::stimulus persuade::tracker
+  LABELS "demo;slow")

@@ -62,8 +62,9 @@ struct DemoRecruit {
   std::string reason;
   int order_slot = 0;
   bool reused = false;
-  double eye_noise_px = 0;
-  double drift_px_per_s = 0;
+  double eye_noise_px = 0;     ///< fixational noise SD per axis
+  double target_error_px = 0;  ///< landing error SD per axis on targets
+  double drift_px_per_s = 0;   ///< slow calibration drift
   std::int64_t samples = 0;
   std::int64_t records_lost = 0;
   double wall_seconds = 0;

@@ -7,6 +7,10 @@
 // included; those failing validation are excluded (recorded in the store)
 // and their order slot goes to the next recruit.
 //
+// Subject model: virtual observers (observer.hpp) who see only the rendered
+// stimulus (and its rendered mesh saliency); their own landing error and
+// slow calibration drift decide who fails validation.
+//
 // Reuse: the stimulus cache (protocols/stimuli.hpp) and, when
 // DIR/sessions.json holds the same session key (seed, mode, protocol and
 // stimulus hashes, program version), every subject already finished in the
@@ -23,31 +27,33 @@
 #include <vector>
 
 #include "persuade/core/progress.hpp"
+#include "persuade/protocols/observer.hpp"
 #include "persuade/protocols/protocol.hpp"
 #include "persuade/protocols/session.hpp"
 #include "persuade/protocols/stimuli.hpp"
 
 namespace persuade::protocols {
 
+class XDisplayLease;
+
 /// The paper's protocol (protocols/kim-varshney-2008.toml), compiled in.
 std::string_view default_protocol_text();
 constexpr std::string_view kDefaultProtocolFile = "kim-varshney-2008.toml";
 
-/// One recruit's own parameters, drawn from (seed, number) only, so recruit
-/// k is the same person in every run with that seed.
+/// One recruit: recruit k is the same virtual person in every run with the
+/// same seed (observer_population(k, seed)[k - 1], observer.hpp).
 struct VirtualSubjectParams {
   int number = 1;    ///< 1-based recruitment order
   std::string code;  ///< "v001"
   std::uint64_t seed = 0;
-  double eye_noise_px = 0;    ///< tracker-side noise, SD per axis (VirtualEye)
-  double drift_px_per_s = 0;  ///< slow head/eye drift after calibration
-  double drift_direction_rad = 0;
+  ObserverParams observer;  ///< the observer model's parameters
 };
 
 VirtualSubjectParams draw_subject_params(std::uint64_t study_seed, int number);
 
 /// Makes the virtual subject that looks and clicks for one recruit. The
-/// default (nullptr in the options) is protocols::make_steered_subject.
+/// default (empty in the options) is a VirtualObserver with the recruit's
+/// population parameters.
 using SubjectFactory = std::function<std::unique_ptr<VirtualSubject>(
     const VirtualSubjectParams&, const Protocol&, const StimulusManifest&)>;
 
@@ -60,9 +66,10 @@ struct VirtualStudyOptions {
   SubjectFactory make_subject;
   /// Extra text that identifies what the subject factory does (part of the
   /// session key, so a changed observer model never reuses old sessions).
-  std::string subject_model = "steered";
+  std::string subject_model = "VirtualObserver (protocols/observer.hpp), observer_population";
   Progress* progress = nullptr;
   SessionObserver* session_observer = nullptr;  ///< per-session status lines
+  XDisplayLease* display = nullptr;             ///< ensure()d before every session
 };
 
 struct RecruitOutcome {
@@ -99,9 +106,11 @@ struct VirtualStudyResult {
 /// or RunError (display, device or disk failure; too many exclusions).
 VirtualStudyResult run_virtual_study(const VirtualStudyOptions& options);
 
-/// Ensures an X display for the presenter: when $DISPLAY is unset (or
-/// `private_server`), starts a private Xvfb 1280x1024x24 and points DISPLAY
-/// at it for the life of the returned handle. Throws RunError when neither
+/// An X display for the presenter. With `private_server` (or when $DISPLAY
+/// is unset) ensure() starts a private Xvfb 1280x1024x24 on first use and
+/// points DISPLAY at it for the life of the lease, restarting it when it has
+/// gone (on a shared machine other programs may stop X servers); when Xvfb
+/// is not installed it falls back to $DISPLAY. Throws RunError when neither
 /// works.
 class XDisplayLease {
  public:
@@ -111,8 +120,12 @@ class XDisplayLease {
   XDisplayLease& operator=(const XDisplayLease&) = delete;
   std::string display() const { return display_; }
   bool started_xvfb() const { return pid_ > 0; }
+  /// Called before every session (cheap when the server answers).
+  void ensure();
 
  private:
+  bool private_ = true;
+  int number_ = -1;
   int pid_ = 0;
   std::string display_;
   std::string previous_;

@@ -1,0 +1,96 @@
+#include "offline_study.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include "persuade/analysis/fixations.hpp"
+#include "persuade/analysis/trial_metrics.hpp"
+#include "persuade/core/atomic_output.hpp"
+#include "persuade/core/error.hpp"
+#include "persuade/protocols/virtual_study.hpp"
+#include "persuade/stimulus/image.hpp"
+#include "persuade/tracker/sim.hpp"
+
+namespace persuade::testing {
+
+namespace {
+
+const protocols::StimulusImage& require(const protocols::StimulusManifest& m,
+                                        const std::string& key) {
+  const auto* img = m.find(key);
+  if (!img) throw RunError("offline study: no stimulus " + key);
+  return *img;
+}
+
+}  // namespace
+
+PreparedProtocol prepare_default_protocol(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  const auto file = dir / std::string(protocols::kDefaultProtocolFile);
+  write_file_atomically(file, std::string(protocols::default_protocol_text()));
+  PreparedProtocol out;
+  out.protocol = protocols::load_protocol(file);
+  protocols::BuildOptions bo;
+  bo.directory = out.protocol.resolve(out.protocol.stimulus_dir);
+  out.manifest = protocols::build_stimuli(out.protocol, bo);
+  return out;
+}
+
+analysis::PaperTables simulate_offline_study(const protocols::Protocol& p,
+                                             const protocols::StimulusManifest& m,
+                                             const OfflineStudyOptions& o) {
+  int period = 1;
+  for (const auto& s : p.image_sets) period = std::lcm(period, static_cast<int>(s.regions.size()));
+  const int slots = (o.subjects + period - 1) / period * period;
+  const auto plan = protocols::generate_orders(p, slots, p.ordering.seed);
+  const DisplayGeometry& display = p.display;
+  const double cx = display.width_px / 2.0, cy = display.height_px / 2.0;
+  const auto stimulus_us = static_cast<TimeUs>(p.timing.stimulus_ms * 1000);
+  std::vector<analysis::TrialOutcome> outcomes;
+  for (int s = 0; s < o.subjects; ++s) {
+    const std::uint64_t subject_seed = o.seed * 1000003ULL + static_cast<std::uint64_t>(s);
+    const TimeUs t0 = 1'000'000;
+    for (const auto& trial : plan.subjects[static_cast<std::size_t>(s)].trials) {
+      if (trial.image.is_filler()) continue;
+      OfflineTrial ot;
+      ot.position = trial.position;
+      ot.image = &require(m, trial.image.key());
+      protocols::ImageId original = trial.image;
+      original.method = Method::original;
+      original.region.clear();
+      ot.shown = o.identical_images ? &require(m, original.key()) : ot.image;
+      ot.shown_png = m.path_of(ot.shown->file);
+      ot.roi_mask = m.path_of(ot.shown->masks.at(trial.analysis_region).file);
+      auto subject = o.make_subject(s, subject_seed, ot);
+      const auto gaze = subject->gaze();
+      subject->on_fixation_cross({cx, cy}, t0);
+      const TimeUs onset = t0 + 800'000;
+      const analysis::StimulusPlacement placement =
+          analysis::StimulusPlacement::centered(display, ot.shown->width, ot.shown->height);
+      subject->on_stimulus(ot.shown_png, {placement.left_px, placement.top_px}, onset);
+      GazeTrace trace;
+      for (TimeUs t = onset; t < onset + stimulus_us; t += 16'667) {
+        const auto g = gaze->gaze_at(t);
+        const bool valid = std::isfinite(g.x_px) && std::isfinite(g.y_px);
+        trace.push_back(t, valid ? g.x_px : kNaN, valid ? g.y_px : kNaN, kNaN, valid);
+      }
+      const auto fixations = analysis::detect_fixations(trace, display, analysis::FixationParams{});
+      const auto roi = analysis::Roi::from_mask_file(ot.roi_mask);
+      const auto metrics = analysis::compute_trial_metrics(
+          trace, fixations.fixations, {onset, onset + stimulus_us}, roi, placement);
+      analysis::TrialOutcome out;
+      out.subject = "s" + std::to_string(s);
+      out.image_set = trial.image.image_set;
+      out.method = trial.image.method;
+      out.region = trial.analysis_region;
+      out.roi_percent = metrics.roi_percent;
+      out.dwell_ms = metrics.dwell_ms;
+      out.excluded = metrics.excluded;
+      outcomes.push_back(out);
+    }
+  }
+  return analysis::compute_paper_tables(outcomes, analysis::SsType::type3,
+                                        [](std::string_view) { return SourceLocation{}; });
+}
+
+}  // namespace persuade::testing
