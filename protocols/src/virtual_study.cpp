@@ -157,6 +157,22 @@ struct Recruiting {
     return out;
   }
 
+  // A presenter that cannot open the private X server (it went away between
+  // the check and the window) restarts it and resumes the recruit.
+  RecruitOutcome run_with_display_retries(const VirtualSubjectParams& params, bool resume) {
+    for (int attempt = 0;; ++attempt) {
+      try {
+        return run_one(params, resume || attempt > 0);
+      } catch (const RunError& e) {
+        if (attempt >= 2 || !o.display ||
+            std::string(e.what()).find("X display") == std::string::npos)
+          throw;
+        if (o.progress) o.progress->note(params.code + ": " + e.what() + "; restarting Xvfb");
+        o.display->restart();
+      }
+    }
+  }
+
   void run() {
     Progress* progress = o.progress;
     const int limit = o.max_recruits > 0 ? o.max_recruits : 3 * o.subjects + 3;
@@ -184,7 +200,7 @@ struct Recruiting {
         out.exclusion_reason = existing->exclusion_reason;
         out.order_slot = static_cast<int>(existing->order_index);
       } else {
-        out = run_one(params, existing.has_value());
+        out = run_with_display_retries(params, existing.has_value());
       }
       if (out.excluded) {
         ++r.excluded;
@@ -297,38 +313,34 @@ bool x_server_answers(int number) {
   return false;
 }
 
-// Starts `Xvfb -displayfd`; returns its pid and display number, or pid 0.
+// Starts `Xvfb :N` on a display number away from the usual ones (other
+// programs and tests on a shared machine use :0 and :99 and may send input
+// to or stop whatever answers there); returns its pid and display number,
+// or pid 0 when Xvfb cannot be run.
 std::pair<pid_t, int> spawn_xvfb() {
-  int fds[2];
-  if (::pipe(fds) != 0) return {0, -1};
-  const std::string fd_arg = std::to_string(fds[1]);
-  const char* argv[] = {"Xvfb",         "-displayfd", fd_arg.c_str(), "-screen",  "0",
-                        "1280x1024x24", "-nolisten",  "tcp",          "-noreset", nullptr};
-  pid_t pid = 0;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addclose(&actions, fds[0]);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  const int rc = posix_spawnp(&pid, "Xvfb", &actions, nullptr, const_cast<char**>(argv), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(fds[1]);
-  if (rc != 0) {
-    ::close(fds[0]);
-    return {0, -1};
+  static int next = 0;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const int number = 200 + (::getpid() * 7 + next++ * 13) % 700;
+    if (x_server_answers(number)) continue;  // taken
+    const std::string display = ":" + std::to_string(number);
+    const char* argv[] = {"Xvfb",      display.c_str(), "-screen",  "0",    "1280x1024x24",
+                          "-nolisten", "tcp",           "-noreset", nullptr};
+    pid_t pid = 0;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    const int rc = posix_spawnp(&pid, "Xvfb", &actions, nullptr, const_cast<char**>(argv), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) return {0, -1};
+    for (int i = 0; i < 100; ++i) {
+      if (::waitpid(pid, nullptr, WNOHANG) != 0) break;  // exited: number in use
+      if (x_server_answers(number)) return {pid, number};
+      ::usleep(50'000);
+    }
+    ::kill(pid, SIGTERM);
+    ::waitpid(pid, nullptr, 0);
   }
-  char buffer[32] = {};
-  const ssize_t n = ::read(fds[0], buffer, sizeof buffer - 1);
-  ::close(fds[0]);
-  const int number = n > 0 ? std::atoi(buffer) : -1;
-  // A display number another server is just giving up can be reported:
-  // make sure this one answers.
-  for (int i = 0; number >= 0 && i < 40; ++i) {
-    if (x_server_answers(number)) return {pid, number};
-    ::usleep(50'000);
-  }
-  ::kill(pid, SIGTERM);
-  ::waitpid(pid, nullptr, 0);
-  return {pid, -1};
+  return {1, -1};
 }
 
 }  // namespace
@@ -339,6 +351,16 @@ XDisplayLease::XDisplayLease(bool private_server) {
   if (current) previous_ = current;
   private_ = private_server || current == nullptr || *current == '\0';
   if (!private_) display_ = current;
+}
+
+void XDisplayLease::restart() {
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = 0;
+  }
+  private_ = true;
+  ensure();
 }
 
 void XDisplayLease::ensure() {

@@ -20,7 +20,9 @@ namespace persuade::testing {
 struct OfflineTrial {
   const protocols::StimulusImage* image = nullptr;  ///< what the trial's label says
   const protocols::StimulusImage* shown = nullptr;  ///< what is on screen
-  std::filesystem::path roi_mask;                   ///< the analysed region's mask
+  std::filesystem::path shown_png;
+  std::filesystem::path roi_mask;  ///< the analysed region's mask (of the shown image)
+  int position = 0;                ///< in the subject's order
 };
 
 struct OfflineStudyOptions {

@@ -122,6 +122,8 @@ class XDisplayLease {
   bool started_xvfb() const { return pid_ > 0; }
   /// Called before every session (cheap when the server answers).
   void ensure();
+  /// Stops the private server (if any) and starts a fresh one.
+  void restart();
 
  private:
   bool private_ = true;
