@@ -250,7 +250,7 @@ void register_demo_commands(CLI::App& root) {
       "emulated tracker, analysis, BIDS (docs/demo.md)");
   cmd->add_option("-o,--output", args->output, "Demo folder (reused by a second run)")
       ->capture_default_str();
-  cmd->add_option("--subjects", args->subjects, "Included virtual subjects wanted (2 to 1000)")
+  cmd->add_option("--subjects", args->subjects, "Included virtual subjects wanted (4 to 1000)")
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Random seed of the virtual subjects")
       ->capture_default_str();

@@ -230,8 +230,10 @@ VirtualSubjectParams draw_subject_params(std::uint64_t study_seed, int number) {
 }
 
 VirtualStudyResult run_virtual_study(const VirtualStudyOptions& o) {
-  if (o.subjects < 2 || o.subjects > 1000) {
-    throw InputError("--subjects: expected 2 to 1000 included subjects, got " +
+  // Fewer than 4 subjects leave the per-set ANOVAs (method x region) no
+  // residual degrees of freedom.
+  if (o.subjects < 4 || o.subjects > 1000) {
+    throw InputError("--subjects: expected 4 to 1000 included subjects, got " +
                      std::to_string(o.subjects));
   }
   VirtualStudyResult r;

@@ -1,4 +1,4 @@
-// `persuade demo` end to end on a reduced study (4 and 2 subjects): every
+// `persuade demo` end to end on a reduced study (4 subjects): every
 // stage through the real presenter (private Xvfb), the emulated ISCAN chain,
 // the store, the analysis and BIDS.
 #include <gtest/gtest.h>
@@ -23,9 +23,18 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(read_text(file));
   for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    // RFC 4180 cells: quoted cells may hold commas ("methods, all sets").
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') {
+        quoted = !quoted;
+      } else if (c == ',' && !quoted) {
+        cells.emplace_back();
+      } else {
+        cells.back() += c;
+      }
+    }
     rows.push_back(cells);
   }
   return rows;
@@ -122,13 +131,13 @@ TEST(DemoCli, FourSubjectStudyRunsEveryStageAndASecondRunReusesIt) {
 
 TEST(DemoCli, SameSeedGivesIdenticalStoreSamples) {
   TempDir tmp;
-  ASSERT_FALSE(run_demo(tmp.path() / "a", 2, 9).is_null());
-  ASSERT_FALSE(run_demo(tmp.path() / "b", 2, 9).is_null());
+  ASSERT_FALSE(run_demo(tmp.path() / "a", 4, 9).is_null());
+  ASSERT_FALSE(run_demo(tmp.path() / "b", 4, 9).is_null());
   const persuade::store::StoreReader a(tmp.path() / "a" / "study.sqlite");
   const persuade::store::StoreReader b(tmp.path() / "b" / "study.sqlite");
   const auto sa = a.sessions(), sb = b.sessions();
   ASSERT_EQ(sa.size(), sb.size());
-  ASSERT_GE(sa.size(), 2u);
+  ASSERT_GE(sa.size(), 4u);
   for (std::size_t i = 0; i < sa.size(); ++i) {
     const auto x = a.raw_samples(sa[i].id), y = b.raw_samples(sb[i].id);
     ASSERT_EQ(x.size(), y.size()) << "session " << i;
