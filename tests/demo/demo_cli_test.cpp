@@ -146,7 +146,8 @@ TEST(DemoCli, SameSeedGivesIdenticalStoreSamples) {
       ASSERT_EQ(x[k].device_time_us, y[k].device_time_us) << k;
       ASSERT_EQ(x[k].raw_x, y[k].raw_x) << k;
       ASSERT_EQ(x[k].raw_y, y[k].raw_y) << k;
-      ASSERT_EQ(x[k].x_px, y[k].x_px) << k;
+      // Calibrated position: NaN before the calibration exists, in both.
+      ASSERT_TRUE(x[k].x_px == y[k].x_px || (std::isnan(x[k].x_px) && std::isnan(y[k].x_px))) << k;
     }
   }
   // Trials and their onsets agree too.
