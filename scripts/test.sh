@@ -39,9 +39,10 @@ stage "tests" run_ctest
 # (GCC, -fsanitize=address,undefined -fno-sanitize-recover=all), on by
 # default. Tests are selected by label, so new tests are included
 # automatically; PERSUADE_SANITIZE_EXCLUDE is a ctest label regex of tests
-# left out (default "timing": real-time pacing, latency and accelerated-pty
-# tests, which the sanitizers slow several-fold), e.g.
-# PERSUADE_SANITIZE_EXCLUDE='timing|slow'. PERSUADE_SANITIZE_STAGE=0 skips
+# left out (default "timing|slow": real-time pacing, latency and
+# accelerated-pty tests, which the sanitizers slow several-fold, and the
+# multi-minute whole-demo tests, which the normal pass runs), e.g.
+# PERSUADE_SANITIZE_EXCLUDE=timing to include the slow ones. PERSUADE_SANITIZE_STAGE=0 skips
 # the stage. Any sanitizer report fails the stage, also one from a child
 # process whose exit status a test does not look at: every report is also
 # written to $build-asan/sanitizer-logs/ and the stage fails when that
@@ -58,7 +59,7 @@ sanitize_tests() {
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
   export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
   local status=0
-  build="$build-asan" run_ctest -LE "${PERSUADE_SANITIZE_EXCLUDE:-timing}" || status=$?
+  build="$build-asan" run_ctest -LE "${PERSUADE_SANITIZE_EXCLUDE:-timing|slow}" || status=$?
   if [ -n "$(ls -A "$logs")" ]; then
     echo "sanitizer reports (from any process of the suite):"
     for f in "$logs"/*; do echo "--- $f"; head -60 "$f"; done
