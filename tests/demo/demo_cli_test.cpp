@@ -86,7 +86,12 @@ nlohmann::json run_demo(const fs::path& dir, int subjects, int seed) {
 TEST(DemoCli, FourSubjectStudyRunsEveryStageAndASecondRunReusesIt) {
   TempDir tmp;
   const fs::path dir = tmp.path() / "demo";
-  const auto j = run_demo(dir, 4, 3);
+  // Seed 1: the demo is deterministic per seed, and with only 4 subjects and
+  // the observers' low ROI share on the creatures (about 1-2 %) some seeds
+  // (e.g. 2, 3, 5) give a cell where all four subjects have 0 %, for which t
+  // and F are undefined and reported NA. This test checks the pipeline, not
+  // the model, so it uses a seed whose every cell has variance.
+  const auto j = run_demo(dir, 4, 1);
   ASSERT_FALSE(j.is_null());
   EXPECT_EQ(j["included_subjects"], 4);
   EXPECT_EQ(j["records_lost"], 0);
@@ -123,7 +128,7 @@ TEST(DemoCli, FourSubjectStudyRunsEveryStageAndASecondRunReusesIt) {
 
   // Second run: stimuli, sessions and Fig. 4 reused; same tables.
   const std::string table2 = read_text(dir / "report" / "table2.csv");
-  const auto again = run_demo(dir, 4, 3);
+  const auto again = run_demo(dir, 4, 1);
   ASSERT_FALSE(again.is_null());
   EXPECT_EQ(again["sessions_run"], 0);
   EXPECT_EQ(read_text(dir / "report" / "table2.csv"), table2);

@@ -22,7 +22,11 @@ TEST(VertexValuesTest, ConstantValuesCoverTheSurfaceAndNothingElse) {
   const int handle = renderer.upload(mesh);
   const std::vector<float> half(static_cast<std::size_t>(mesh.vertex_count()), 0.5f);
   const auto values = renderer.render_vertex_values(handle, sphere_view(), half);
-  const auto coverage = renderer.render(handle, sphere_view()).coverage;
+  // Coverage sampled at pixel centres, like the value pass (with MSAA the
+  // colour pass counts a pixel covered when half its samples are).
+  RenderOptions centre_sampled = sphere_view();
+  centre_sampled.msaa_samples = 1;
+  const auto coverage = renderer.render(handle, centre_sampled).coverage;
   ASSERT_EQ(values.size(), 160u * 128u);
   for (int y = 0; y < 128; ++y) {
     for (int x = 0; x < 160; ++x) {
