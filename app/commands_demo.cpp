@@ -144,6 +144,12 @@ std::vector<analysis::DemoStimulus> confound_inputs(const protocols::StimulusMan
 }
 
 void run(const DemoArgs& a) {
+  // Checked before DIR is created, so a refused run leaves nothing behind
+  // (the library checks again, with the same message).
+  if (a.subjects < 4 || a.subjects > 1000) {
+    throw InputError("--subjects: expected 4 to 1000 included subjects, got " +
+                     std::to_string(a.subjects));
+  }
   const auto t_all = std::chrono::steady_clock::now();
   const fs::path dir = a.output;
   check_output_dir(dir);
