@@ -1,9 +1,10 @@
+find_package(X11 REQUIRED)
 add_library(persuade_stimulus_test_meshes STATIC procedural_meshes.cpp render_test_support.cpp)
 target_link_libraries(persuade_stimulus_test_meshes PUBLIC persuade::stimulus persuade_warnings)
 
 persuade_test(stimulus_render_tests
-  SOURCES renderer_test.cpp
-  LIBS persuade::stimulus persuade_stimulus_test_meshes
+  SOURCES renderer_test.cpp x_display.cpp
+  LIBS persuade::stimulus persuade_stimulus_test_meshes X11::X11 X11::Xtst
   LABELS stimulus)
 
 persuade_test(stimulus_contour_tests
@@ -11,7 +12,6 @@ persuade_test(stimulus_contour_tests
   LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes
   LABELS stimulus)
 
-find_package(X11 REQUIRED)
 persuade_test(stimulus_presenter_tests
   SOURCES presenter_test.cpp x_display.cpp
   LIBS persuade::stimulus X11::X11 X11::Xtst

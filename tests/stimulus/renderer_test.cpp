@@ -12,6 +12,7 @@
 #include "procedural_meshes.hpp"
 #include "render_test_support.hpp"
 #include "test_support.hpp"
+#include "x_display.hpp"
 
 namespace persuade::stimulus {
 namespace {
@@ -246,7 +247,9 @@ TEST(Backends, GlfwWithoutDisplayFailsWithOneLineMessage) {
 }
 
 TEST(Backends, GlfwAndEglImagesAgreeWithinOneLsb) {
-  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no X display (run under xvfb-run)";
+  // Starts a private Xvfb when there is no display, like the presenter tests.
+  if (!persuade::testing::ensure_x_display())
+    GTEST_SKIP() << "no X display and Xvfb could not be started";
   RenderOptions options;
   options.camera = CameraSpec::parse("eye=2,1.5,3;target=0,0,0;up=0,1,0;fov=35;size=160x120");
   const auto torus = make_torus(1.0, 0.35, 96, 48);
