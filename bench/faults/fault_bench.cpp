@@ -41,6 +41,7 @@
 #include <thread>
 #include <vector>
 
+#include "../../tests/protocols/small_study.hpp"
 #include "../../tests/stimulus/x_display.hpp"
 #include "persuade/core/error.hpp"
 #include "persuade/core/store/store_reader.hpp"
@@ -60,41 +61,6 @@ using Wall = std::chrono::steady_clock;
 namespace {
 
 constexpr std::size_t kTrials = 13;
-
-// The session test's small study: 3 image sets x 5 images, 4 fillers, 13
-// trials, short timing, a 640x512 screen.
-std::string small_protocol() {
-  std::string text = R"([study]
-name = "fault-bench"
-tracker = "sim:?rate=60&noise_px=1.5&seed=4"
-store = "study.sqlite"
-
-[display]
-resolution = [640, 512]
-size_mm = [337.9, 270.3]
-distance_mm = 609.6
-
-[timing]
-stimulus_ms = 400
-blank_ms = 100
-fixation_min_ms = 200
-
-[calibration]
-max_error_px = 30
-
-[stimuli]
-directory = "stimuli"
-)";
-  for (const char* set : {"a", "b", "c"}) {
-    text += std::string("\n[[image_set]]\nname = \"") + set +
-            "\"\nmesh = \"sphere.ply\"\ncamera = \"eye=0,0,3.5;target=0,0,0;up=0,1,0;fov=40\"\n"
-            "  [[image_set.region]]\n  name = \"left\"\n  roi = \"sphere:-0.5,0,0.85,0.3\"\n"
-            "  [[image_set.region]]\n  name = \"right\"\n  roi = \"sphere:0.5,0,0.85,0.3\"\n";
-  }
-  for (int f = 1; f <= 4; ++f)
-    text += "\n[[filler]]\nname = \"f" + std::to_string(f) + "\"\nimage = \"filler.png\"\n";
-  return text;
-}
 
 void write_file(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
@@ -235,7 +201,7 @@ class Bench {
     for (std::size_t i = 0; i < filler.pixels.size(); ++i)
       filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
     stimulus::write_png(dir_ / "filler.png", filler);
-    write_file(dir_ / "study.toml", small_protocol());
+    write_file(dir_ / "study.toml", persuade::testing::small_study_protocol("fault-bench"));
     protocols::build_stimuli(protocols::load_protocol(dir_ / "study.toml"), {});
   }
 

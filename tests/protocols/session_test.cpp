@@ -16,6 +16,7 @@
 #include "persuade/protocols/session.hpp"
 #include "persuade/protocols/stimuli.hpp"
 #include "persuade/stimulus/image.hpp"
+#include "small_study.hpp"
 #include "test_support.hpp"
 
 using namespace persuade;
@@ -25,44 +26,6 @@ using persuade::testing::TempDir;
 extern char** environ;
 
 namespace {
-
-// A small, fast study with the paper's structure: 3 image sets x (original
-// + Gaussian + persuasion on 2 regions), 4 fillers, 13 trials; short timing
-// and a 640x512 screen so a whole session takes seconds on device time.
-std::string small_protocol() {
-  std::string text = R"(
-[study]
-name = "session-test"
-tracker = "sim:?rate=60&noise_px=1.5&seed=4"
-store = "study.sqlite"
-
-[display]
-resolution = [640, 512]
-size_mm = [337.9, 270.3]
-distance_mm = 609.6
-
-[timing]
-stimulus_ms = 400
-blank_ms = 100
-fixation_min_ms = 200
-
-[calibration]
-max_error_px = 30
-
-[stimuli]
-directory = "stimuli"
-)";
-  for (const char* set : {"a", "b", "c"}) {
-    text += std::string("\n[[image_set]]\nname = \"") + set +
-            "\"\nmesh = \"sphere.ply\"\ncamera = \"eye=0,0,3.5;target=0,0,0;up=0,1,0;fov=40\"\n"
-            "  [[image_set.region]]\n  name = \"left\"\n  roi = \"sphere:-0.5,0,0.85,0.3\"\n"
-            "  [[image_set.region]]\n  name = \"right\"\n  roi = \"sphere:0.5,0,0.85,0.3\"\n";
-  }
-  for (int f = 1; f <= 4; ++f) {
-    text += "\n[[filler]]\nname = \"f" + std::to_string(f) + "\"\nimage = \"filler.png\"\n";
-  }
-  return text;
-}
 
 class SessionTest : public ::testing::Test {
  protected:
@@ -74,7 +37,8 @@ class SessionTest : public ::testing::Test {
     for (std::size_t i = 0; i < filler.pixels.size(); ++i)
       filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
     stimulus::write_png(dir_ / "filler.png", filler);
-    persuade::testing::write_text(dir_ / "study.toml", small_protocol());
+    persuade::testing::write_text(dir_ / "study.toml",
+                                  persuade::testing::small_study_protocol("session-test"));
     protocol_ = load_protocol(dir_ / "study.toml");
     build_stimuli(protocol_, {});
   }
