@@ -110,3 +110,53 @@ TEST(LockstepChain, RawCoordinatesAreTrackerSpaceNotScreenPixels) {
   // The sim: distortion leaves something for the calibration to correct.
   EXPECT_GT(distortion_px, 1.0);
 }
+
+// A command byte the leader writes at frame time T acts on the first record
+// due after T, under any scheduling: the tracker's 5-point calibration
+// captures the gaze of that record, so the fitted mapping - and every raw
+// word after it - is fixed by the frame times alone. (The emulator used to
+// read commands also while looping, so a byte could land on the next record
+// or the one after, depending on which thread ran first; the demo's
+// same-seed test caught it under load.)
+TEST(LockstepChain, ACommandActsOnTheFirstRecordDueAfterItWasSent) {
+  const pt::IscanCommands cmd;
+  const double period = 1e6 / 60.0;
+  const auto record_time = [&](int k) { return static_cast<TimeUs>(std::llround(k * period)); };
+  for (int rep = 0; rep < 3; ++rep) {
+    pt::LockstepClock clock(1'000'000);
+    pt::EmulatedIscanConfig c;
+    c.gaze = std::make_shared<SweepGaze>();
+    pt::EmulatedIscanTracker chain(c, clock, &clock);
+    chain.start();
+    SweepGaze gaze;
+    pt::VirtualEye expected(1280, 1024, pt::EyeDistortion{}, 0.0, 0.0, 2);
+    std::vector<pt::TrackerSample> samples, buffer(256);
+    const TimeUs t0 = clock.now_us();
+    for (int f = 1; f <= 90; ++f) {
+      clock.sleep_until_us(t0 + record_time(f));
+      for (std::size_t n; (n = chain.pull(buffer)) > 0;)
+        samples.insert(samples.end(), buffer.begin(), buffer.begin() + static_cast<long>(n));
+      if (f % 10 != 0 || f > 50) continue;
+      const int point = f / 10 - 1;
+      const auto select = static_cast<std::uint8_t>(cmd.select_point_base + point);
+      const pt::ScreenPoint next = gaze.gaze_at(record_time(f + 1));
+      if (point == 0) {
+        chain.send_command(cmd.enter_calibration);
+        expected.command(cmd.enter_calibration, next);
+      }
+      chain.send_command(select);
+      chain.send_command(cmd.accept_point);
+      expected.command(select, next);
+      expected.command(cmd.accept_point, next);
+    }
+    chain.stop();
+    ASSERT_EQ(expected.tracker_calibrations(), 1);
+    ASSERT_GE(samples.size(), 91u);
+    for (std::size_t k = 52; k <= 90; ++k) {
+      const auto& g = samples[k].gaze;
+      const auto want = expected.tracker_space_of(gaze.gaze_at(g.device_time_us));
+      ASSERT_NEAR(g.raw_x, want.x_px, 0.051) << "rep " << rep << " record " << k;
+      ASSERT_NEAR(g.raw_y, want.y_px, 0.051) << "rep " << rep << " record " << k;
+    }
+  }
+}

@@ -266,7 +266,13 @@ EmulatorSummary Emulator::run() {
       replugged = true;
       continue;
     }
-    const bool slave_open = m.service_commands(streaming, stream_time);
+    // While streaming, commands are read only after waking for a record
+    // (below); reading them here too would let a byte the driver writes
+    // while this thread loops act on this record or on the next one,
+    // depending on scheduling, which breaks lock step's determinism (the
+    // eye's accept-point captures gaze at the record's time).
+    const bool paused = !streaming || !local.started;
+    const bool slave_open = !paused || m.service_commands(streaming, stream_time);
     if (!streaming || (!slave_open && !local.started)) {
       if (replugged && anchor >= 0) {
         // The tracker keeps producing records while the adapter is
@@ -288,6 +294,11 @@ EmulatorSummary Emulator::run() {
     if (anchor < 0) anchor = now - stream_time;
     const TimeUs deadline = anchor + stream_time;
     m.clock.sleep_until_us(deadline);
+    // Every command written before time reached this record's deadline acts
+    // before the record (under lock step the leader writes its commands
+    // before it moves time on, and waits for the record after).
+    m.service_commands(streaming, stream_time);
+    if (!streaming) continue;  // a stop byte: this record is not sent
 
     // Hang-up due?
     if (hangup_next < c.faults.hangups.size() &&
