@@ -260,9 +260,8 @@ void register_demo_commands(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Random seed of the virtual subjects")
       ->capture_default_str();
-  // No --realtime flag yet: real-time pacing of the lock-step chain stalled
-  // in the first calibration when tried (docs/demo.md); the option comes back
-  // once that works and is tested.
+  cmd->add_flag("--realtime", args->realtime,
+                "Pace sessions like real ones (about 2.5 min per subject) instead of device time");
   cmd->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   cmd->callback([args] { run(*args); });
 }

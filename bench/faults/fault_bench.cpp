@@ -196,13 +196,7 @@ void check_store_after(Outcome& o, const fs::path& store, const std::string& sub
 class Bench {
  public:
   explicit Bench(fs::path dir) : dir_(std::move(dir)) {
-    filter::write_mesh(dir_ / "sphere.ply", filter::icosphere(4));
-    stimulus::Image filler(320, 256, 3);
-    for (std::size_t i = 0; i < filler.pixels.size(); ++i)
-      filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
-    stimulus::write_png(dir_ / "filler.png", filler);
-    write_file(dir_ / "study.toml", persuade::testing::small_study_protocol("fault-bench"));
-    protocols::build_stimuli(protocols::load_protocol(dir_ / "study.toml"), {});
+    persuade::testing::write_small_study(dir_, "fault-bench");
   }
 
   fs::path protocol() const { return dir_ / "study.toml"; }

@@ -143,6 +143,7 @@ class Runner final : public stimulus::PresenterSink {
   void open_store();
   void assign_subject();
   void open_devices();
+  void await_first_sample();
   void pump();
   void frame(bool* clicked);
   void note(const std::string& line) {
@@ -183,6 +184,7 @@ class Runner final : public stimulus::PresenterSink {
   std::deque<GazeSample> recent_;  // calibrated samples of the last 200 ms
   TimeUs offset_ = 0;
   bool offset_known_ = false;
+  std::string tracker_uri_;
   TimeUs onset_device_ = 0, offset_device_ = 0;
   bool aborted_ = false;
   std::int64_t lost_ = 0;
@@ -256,6 +258,7 @@ void Runner::open_devices() {
   topts.clock = clock_;
   if (o_.virtual_subject) topts.sim_gaze = o_.virtual_subject->gaze();
   const std::string uri = o_.tracker_uri.empty() ? p_.tracker_uri : o_.tracker_uri;
+  tracker_uri_ = uri;
   if (o_.tracker) {
     tracker_ = o_.tracker;
   } else {
@@ -279,6 +282,24 @@ void Runner::open_devices() {
   session_id_ = store_->begin_session(session);
   out_.session_id = session_id_;
   tracker_->start();
+}
+
+// Device time comes from the samples (to_device): until the first one has
+// arrived the runner has only the host clock, so nothing is shown, stamped
+// or announced to a virtual subject before it (a real-time virtual subject
+// told of a target at host time would wait for it for hours of device time).
+// A tracker delivers within a period or two of its start; lock step delivers
+// record 0 at the start itself.
+void Runner::await_first_sample() {
+  constexpr TimeUs kTimeoutUs = 5'000'000;
+  const TimeUs started = clock_->now_us();
+  while (!offset_known_) {
+    frame(nullptr);
+    if (!offset_known_ && clock_->now_us() - started > kTimeoutUs) {
+      throw RunError("tracker " + tracker_uri_ + ": no sample within " +
+                     std::to_string(kTimeoutUs / 1'000'000) + " s of starting");
+    }
+  }
 }
 
 void Runner::pump() {
@@ -588,9 +609,11 @@ SessionOutcome Runner::run() {
     return out_;
   }
   open_devices();
-  message("session_start subject=" + o_.subject + " order_slot=" + std::to_string(out_.order_slot) +
-          " first_position=" + std::to_string(out_.first_position) + (o_.resume ? " resumed" : ""));
   try {
+    await_first_sample();
+    message("session_start subject=" + o_.subject + " order_slot=" +
+            std::to_string(out_.order_slot) + " first_position=" +
+            std::to_string(out_.first_position) + (o_.resume ? " resumed" : ""));
     if (calibrate()) {
       for (const auto& t : order_.trials) {
         if (t.position < out_.first_position) continue;

@@ -12,3 +12,8 @@ persuade_test(protocols_session_tests
   SOURCES session_test.cpp ../stimulus/x_display.cpp
   LIBS persuade::protocols persuade::stimulus persuade::tracker X11::X11 X11::Xtst
   LABELS "protocols;window")
+
+persuade_test(protocols_realtime_tests
+  SOURCES realtime_session_test.cpp ../stimulus/x_display.cpp
+  LIBS persuade::protocols persuade::stimulus persuade::tracker X11::X11 X11::Xtst
+  LABELS "protocols;window;timing")

@@ -11,11 +11,9 @@
 #include "../stimulus/x_display.hpp"
 #include "persuade/core/error.hpp"
 #include "persuade/core/store/store_reader.hpp"
-#include "persuade/filter/mesh_io.hpp"
-#include "persuade/filter/procedural.hpp"
 #include "persuade/protocols/session.hpp"
+#include "persuade/tracker/tracker.hpp"
 #include "persuade/protocols/stimuli.hpp"
-#include "persuade/stimulus/image.hpp"
 #include "small_study.hpp"
 #include "test_support.hpp"
 
@@ -27,20 +25,24 @@ extern char** environ;
 
 namespace {
 
+// A tracker that starts and then never delivers anything.
+class SilentTracker final : public tracker::Tracker {
+ public:
+  void start() override {}
+  void stop() override {}
+  std::size_t pull(std::span<tracker::TrackerSample>) override { return 0; }
+  std::vector<Message> pull_messages() override { return {}; }
+  void send_command(std::uint8_t) override {}
+  tracker::Capabilities capabilities() const override { return {}; }
+  tracker::TrackerStats stats() const override { return {}; }
+};
+
 class SessionTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(persuade::testing::ensure_x_display())
         << "no X display and Xvfb could not be started";
-    filter::write_mesh(dir_ / "sphere.ply", filter::icosphere(4));
-    stimulus::Image filler(320, 256, 3);
-    for (std::size_t i = 0; i < filler.pixels.size(); ++i)
-      filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
-    stimulus::write_png(dir_ / "filler.png", filler);
-    persuade::testing::write_text(dir_ / "study.toml",
-                                  persuade::testing::small_study_protocol("session-test"));
-    protocol_ = load_protocol(dir_ / "study.toml");
-    build_stimuli(protocol_, {});
+    protocol_ = persuade::testing::write_small_study(dir_.path(), "session-test");
   }
 
   SessionOutcome run(const std::string& subject, bool resume, int abort_after = 0) {
@@ -181,4 +183,26 @@ TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
   EXPECT_GE(raw.back().device_time_us, newest_seen);
   // Indices are contiguous: no hole in what was committed.
   EXPECT_EQ(raw.back().index - raw.front().index + 1, static_cast<std::int64_t>(raw.size()));
+}
+
+TEST_F(SessionTest, ATrackerThatSendsNothingStopsTheSessionWithAMessage) {
+  ManualClock clock(1'000'000);
+  SilentTracker silent;
+  auto subject = make_steered_subject(640, 512, 7);
+  SessionOptions o;
+  o.subject = "R02";
+  o.fullscreen = false;
+  o.clock = &clock;
+  o.tracker = &silent;
+  o.tracker_uri = "silent:";
+  o.virtual_subject = subject.get();
+  try {
+    run_session(protocol_, o);
+    FAIL() << "expected a RunError";
+  } catch (const RunError& e) {
+    EXPECT_STREQ(e.what(), "tracker silent:: no sample within 5 s of starting");
+  }
+  // Nothing was shown or stamped: no trial exists.
+  const store::StoreReader reader(dir_ / "study.sqlite");
+  EXPECT_TRUE(reader.complete_trials().empty());
 }

@@ -1,7 +1,16 @@
 #pragma once
 // The small study the session tests and the fault bench run (one copy, so
 // the bench exercises exactly the study the tests check).
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <string>
+
+#include "persuade/filter/mesh_io.hpp"
+#include "persuade/filter/procedural.hpp"
+#include "persuade/protocols/protocol.hpp"
+#include "persuade/protocols/stimuli.hpp"
+#include "persuade/stimulus/image.hpp"
 
 namespace persuade::testing {
 
@@ -41,6 +50,21 @@ directory = "stimuli"
     text += "\n[[filler]]\nname = \"f" + std::to_string(f) + "\"\nimage = \"filler.png\"\n";
   }
   return text;
+}
+
+// The small study's files in DIR - sphere.ply, filler.png, study.toml -
+// and its stimuli built; returns the loaded protocol.
+inline protocols::Protocol write_small_study(const std::filesystem::path& dir,
+                                             const std::string& name) {
+  filter::write_mesh(dir / "sphere.ply", filter::icosphere(4));
+  stimulus::Image filler(320, 256, 3);
+  for (std::size_t i = 0; i < filler.pixels.size(); ++i)
+    filler.pixels[i] = static_cast<std::uint8_t>(i * 7);
+  stimulus::write_png(dir / "filler.png", filler);
+  std::ofstream(dir / "study.toml") << small_study_protocol(name);
+  protocols::Protocol protocol = protocols::load_protocol(dir / "study.toml");
+  protocols::build_stimuli(protocol, {});
+  return protocol;
 }
 
 }  // namespace persuade::testing
