@@ -128,6 +128,7 @@ struct GpuMesh {
   Vec3 center;
   double radius = 0;
   double diagonal = 0;
+  bool closed_outward = false;  // see closed_and_outward
   std::vector<VertexCurvature> curvature;  // computed on first contour render
 };
 
@@ -229,6 +230,55 @@ void choose_clip_planes(const CameraSpec& camera, const Vec3& center, double rad
   }
   if (far_z <= 0) throw InputError("the camera sees nothing: the mesh is behind the camera");
   near_z = camera.near_plane ? *camera.near_plane : std::max((d - r) * 0.99, far_z * 1e-4);
+}
+
+// True when every edge is shared by exactly two faces that traverse it in
+// opposite directions (closed and consistently oriented) and the enclosed
+// signed volume is positive (counter-clockwise seen from outside: GL's
+// front faces). Then every ray from outside that hits the surface meets a
+// front face first, so culling back faces changes only pixels whose centre
+// lies exactly on a contour edge (a fill-rule tie between the two faces; a
+// few per image), while it halves the triangles llvmpipe rasterises
+// (docs/performance.md, rendering).
+bool closed_and_outward(const filter::Mesh& mesh) {
+  const Eigen::Index faces = mesh.face_count();
+  if (faces == 0) return false;
+  std::vector<std::uint64_t> edges;
+  edges.reserve(std::size_t(faces) * 3);
+  double volume6 = 0;
+  const auto key = [](int from, int to) {
+    return (std::uint64_t(std::uint32_t(from)) << 32) | std::uint32_t(to);
+  };
+  for (Eigen::Index f = 0; f < faces; ++f) {
+    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+    if (a == b || b == c || a == c) return false;
+    const Eigen::Vector3d pa = mesh.V.row(a), pb = mesh.V.row(b), pc = mesh.V.row(c);
+    volume6 += pa.dot(pb.cross(pc));
+    edges.push_back(key(a, b));
+    edges.push_back(key(b, c));
+    edges.push_back(key(c, a));
+  }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+  for (const std::uint64_t e : edges) {
+    const std::uint64_t reverse = (e << 32) | (e >> 32);
+    if (!std::binary_search(edges.begin(), edges.end(), reverse)) return false;
+  }
+  return volume6 > 0;
+}
+
+// Back faces are culled only when that cannot change the image: a closed,
+// outward mesh (above) wholly beyond the near plane, so every view ray
+// starts outside it.
+void set_face_culling(const GpuMesh& g, const CameraSpec& camera, double near_z) {
+  const double d = dot(g.center - camera.eye, view_forward(camera));
+  if (g.closed_outward && near_z <= d - g.radius) {
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
 }
 
 struct Renderer::Impl {
@@ -380,6 +430,7 @@ int Renderer::upload(const filter::Mesh& mesh) {
   g->mesh = mesh;
   bounding_sphere(mesh.V, g->center, g->radius);
   g->diagonal = 2.0 * g->radius;
+  g->closed_outward = closed_and_outward(mesh);
   g->vao.reset(gl::gen_vertex_array());
   g->positions.reset(gl::gen_buffer());
   g->normals.reset(gl::gen_buffer());
@@ -454,7 +505,7 @@ std::vector<float> Renderer::Impl::render_values(GpuMesh& g, const RenderOptions
   glVertexAttrib2f(3, 0.0f, 0.0f);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glDisable(GL_CULL_FACE);
+  set_face_culling(g, o.camera, near_z);
   glDisable(GL_BLEND);
   glViewport(0, 0, width, height);
   glBindFramebuffer(GL_FRAMEBUFFER, targets.mask_fbo.get());
@@ -518,7 +569,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
   }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glDisable(GL_CULL_FACE);
+  set_face_culling(g, o.camera, result.near_z);
   glDisable(GL_BLEND);
   glViewport(0, 0, width, height);
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <set>
 
 #include "persuade/core/error.hpp"
@@ -103,6 +104,75 @@ TEST(LambertRendering, FlatShadedCubeShowsThreeFaceIntensities) {
     EXPECT_TRUE(matched) << "unexpected face intensity " << v;
   }
   EXPECT_EQ(rounded, expected);
+}
+
+// Back faces are culled only for closed, outward-oriented meshes seen from
+// outside (renderer.cpp, set_face_culling); these pin the cases where
+// culling would be wrong.
+filter::Mesh keep_faces(const filter::Mesh& mesh, const std::function<bool(Eigen::Index)>& keep) {
+  filter::Mesh out = mesh;
+  Eigen::Index n = 0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    if (keep(f)) out.F.row(n++) = mesh.F.row(f);
+  }
+  out.F.conservativeResize(n, 3);
+  return out;
+}
+
+double face_z(const filter::Mesh& mesh, Eigen::Index f) {
+  return (mesh.V(mesh.F(f, 0), 2) + mesh.V(mesh.F(f, 1), 2) + mesh.V(mesh.F(f, 2), 2)) / 3;
+}
+
+RenderOptions depth_options() {
+  RenderOptions options;
+  options.camera = front_camera(160, 128);
+  options.msaa_samples = 1;
+  options.keep_depth = true;
+  return options;
+}
+
+TEST(FaceCulling, ClosedSphereImageMatchesAnOpenCopyExceptFillRuleTies) {
+  const auto closed = make_sphere(1.0, 4);
+  // One face on the far side removed: not closed, so drawn without culling;
+  // the hole is hidden behind the near side.
+  Eigen::Index farthest = 0;
+  for (Eigen::Index f = 1; f < closed.F.rows(); ++f) {
+    if (face_z(closed, f) < face_z(closed, farthest)) farthest = f;
+  }
+  const auto open = keep_faces(closed, [&](Eigen::Index f) { return f != farthest; });
+  ASSERT_EQ(open.F.rows(), closed.F.rows() - 1);
+  const auto a = shared_renderer().render(closed, depth_options());
+  const auto b = shared_renderer().render(open, depth_options());
+  int differ = 0;
+  for (std::size_t i = 0; i < a.color.pixels.size(); ++i)
+    differ += a.color.pixels[i] != b.color.pixels[i];
+  EXPECT_LE(differ, 10);  // only pixel centres exactly on a contour edge
+  EXPECT_EQ(a.covered_pixels, b.covered_pixels);
+}
+
+TEST(FaceCulling, AnOpenMeshShowsItsInsideThroughTheHole) {
+  const auto sphere = make_sphere(1.0, 4);
+  // The near cap removed: through the hole the camera sees the inside of
+  // the far hemisphere, which faces away from it.
+  const auto bowl = keep_faces(sphere, [&](Eigen::Index f) { return face_z(sphere, f) < 0.5; });
+  const auto r = shared_renderer().render(bowl, depth_options());
+  const float centre = r.view_depth[std::size_t(64) * 160 + 80];
+  EXPECT_NEAR(centre, 5.0, 0.05);  // eye at z = 4, far side of the sphere at z = -1
+}
+
+TEST(FaceCulling, AnInwardOrientedClosedMeshIsDrawnWhole) {
+  auto inward = make_sphere(1.0, 4);
+  inward.F.col(1).swap(inward.F.col(2));
+  const auto r = shared_renderer().render(inward, depth_options());
+  const float centre = r.view_depth[std::size_t(64) * 160 + 80];
+  EXPECT_NEAR(centre, 3.0, 0.05);  // the near side, not the far one
+}
+
+TEST(FaceCulling, ACameraInsideAClosedMeshSeesItsInside) {
+  RenderOptions options = depth_options();
+  options.camera = CameraSpec::parse("eye=0,0,0.2;target=0,0,-1;up=0,1,0;fov=60;size=160x128");
+  const auto r = shared_renderer().render(make_sphere(1.0, 4), options);
+  EXPECT_EQ(r.covered_pixels, 160 * 128);
 }
 
 TEST(RoiMask, SphereRoiMatchesProjectedCapWithinTwoPixels) {
