@@ -144,12 +144,12 @@ std::vector<analysis::DemoStimulus> confound_inputs(const protocols::StimulusMan
 }
 
 void run(const DemoArgs& a) {
-  // Checked before DIR is created, so a refused run leaves nothing behind
-  // (the library checks again, with the same message).
-  if (a.subjects < 4 || a.subjects > 1000) {
-    throw InputError("--subjects: expected 4 to 1000 included subjects, got " +
-                     std::to_string(a.subjects));
-  }
+  protocols::VirtualStudyOptions vo;
+  vo.subjects = a.subjects;
+  vo.seed = a.seed;
+  vo.realtime = a.realtime;
+  // Checked before DIR is created, so a refused run leaves nothing behind.
+  vo.validate();
   const auto t_all = std::chrono::steady_clock::now();
   const fs::path dir = a.output;
   check_output_dir(dir);
@@ -163,11 +163,7 @@ void run(const DemoArgs& a) {
   // Fig. 4 render with EGL, which must not connect to it.
   auto display = std::make_unique<protocols::XDisplayLease>(true);
 
-  protocols::VirtualStudyOptions vo;
   vo.dir = dir;
-  vo.subjects = a.subjects;
-  vo.seed = a.seed;
-  vo.realtime = a.realtime;
   vo.progress = progress.get();
   vo.display = display.get();
   const protocols::VirtualStudyResult study = protocols::run_virtual_study(vo);

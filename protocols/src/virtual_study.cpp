@@ -229,13 +229,17 @@ VirtualSubjectParams draw_subject_params(std::uint64_t study_seed, int number) {
   return v;
 }
 
-VirtualStudyResult run_virtual_study(const VirtualStudyOptions& o) {
+void VirtualStudyOptions::validate() const {
   // Fewer than 4 subjects leave the per-set ANOVAs (method x region) no
   // residual degrees of freedom.
-  if (o.subjects < 4 || o.subjects > 1000) {
+  if (subjects < 4 || subjects > 1000) {
     throw InputError("--subjects: expected 4 to 1000 included subjects, got " +
-                     std::to_string(o.subjects));
+                     std::to_string(subjects));
   }
+}
+
+VirtualStudyResult run_virtual_study(const VirtualStudyOptions& o) {
+  o.validate();
   VirtualStudyResult r;
   r.subject_model = o.subject_model;
   fs::create_directories(o.dir);

@@ -70,6 +70,11 @@ struct VirtualStudyOptions {
   Progress* progress = nullptr;
   SessionObserver* session_observer = nullptr;  ///< per-session status lines
   XDisplayLease* display = nullptr;             ///< ensure()d before every session
+
+  /// Throws InputError naming the option when a value is impossible (e.g.
+  /// --subjects outside 4..1000). run_virtual_study calls it first; callers
+  /// call it before they create anything.
+  void validate() const;
 };
 
 struct RecruitOutcome {
