@@ -117,6 +117,7 @@ struct MeshBuilder {
   std::vector<double> xyz;
   std::vector<int> corners;                  // 3 per triangle
   std::vector<std::int64_t> triangle_lines;  // text formats: line of each triangle
+  int file_index_base = 0;                   // 1 for OBJ: messages quote the file's index
   MeshReadReport report;
 
   std::int64_t vertex_count() const { return static_cast<std::int64_t>(xyz.size() / 3); }
@@ -165,11 +166,17 @@ struct MeshBuilder {
           std::optional<std::int64_t> line;
           if (static_cast<std::size_t>(f) < triangle_lines.size())
             line = triangle_lines[static_cast<std::size_t>(f)];
+          const std::string quoted_index =
+              index == std::numeric_limits<int>::max()
+                  ? std::string("too large")
+                  : std::to_string(std::int64_t{index} + file_index_base);
+          // With a line the reader finds the face there; without one (binary
+          // PLY) the face's position in the file says which.
           fail(source, line,
-               "face " + std::to_string(f) + " has vertex index " +
-                   (index == std::numeric_limits<int>::max() ? std::string("too large")
-                                                             : std::to_string(index)) +
-                   " out of range (the file has " + std::to_string(nv) + " vertices)");
+               (line ? std::string("vertex index ") : "face " + std::to_string(f) +
+                                                          " has vertex index ") +
+                   quoted_index + " out of range (the file has " + std::to_string(nv) +
+                   " vertices)");
         }
       }
     }
@@ -199,6 +206,7 @@ void add_text_vertex(Tokens& tokens, MeshBuilder& builder, const std::string& so
 
 Mesh read_obj(std::string_view text, const std::string& source, MeshReadReport* report) {
   MeshBuilder builder;
+  builder.file_index_base = 1;
   Lines lines(text);
   std::string_view line;
   std::vector<std::int64_t> polygon;

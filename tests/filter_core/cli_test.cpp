@@ -63,7 +63,7 @@ TEST(MeshCommand, BadInputIsOneLineExitTwoAndNoOutput) {
   const std::vector<Case> cases = {
       {{"mesh", "subdivide", bad, "--to", "100", "-o", out},
        "persuade: " + bad +
-           ":4: face 0 has vertex index 6 out of range (the file has 3 vertices)\n"},
+           ":4: vertex index 7 out of range (the file has 3 vertices)\n"},
       {{"mesh", "subdivide", (dir / "missing.off").string(), "--to", "100", "-o", out},
        "persuade: " + (dir / "missing.off").string() +
            ": cannot open (No such file or directory)\n"},
@@ -72,7 +72,7 @@ TEST(MeshCommand, BadInputIsOneLineExitTwoAndNoOutput) {
            ": unknown mesh format '.vrml' (expected .ply, .obj, .off or .stl)\n"},
       {{"saliency", bad, "-o", out},
        "persuade: " + bad +
-           ":4: face 0 has vertex index 6 out of range (the file has 3 vertices)\n"},
+           ":4: vertex index 7 out of range (the file has 3 vertices)\n"},
       {{"saliency", bad, "-o", (dir / "s.obj").string()},
        "persuade: " + (dir / "s.obj").string() +
            ": saliency output must be a .ply file (it stores a 'saliency' vertex property)\n"},

@@ -222,7 +222,7 @@ TEST(MeshIoErrors, ObjOutOfRangeIndexNamesTheLine) {
   const auto path = dir / "bad.obj";
   write_text(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
   EXPECT_EQ(error_of([&] { read_mesh(path); }),
-            path.string() + ":5: face 1 has vertex index 8 out of range (the file has 3 vertices)");
+            path.string() + ":5: vertex index 9 out of range (the file has 3 vertices)");
 }
 
 TEST(MeshIoErrors, ObjMalformedCoordinateNamesTheLine) {
