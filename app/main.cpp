@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -20,6 +21,47 @@ namespace {
 void tune_malloc_for_renderer() {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+}
+
+// The innermost command the user named ("persuade mesh"), for messages.
+CLI::App* innermost_command(CLI::App& root, std::string& name) {
+  CLI::App* at = &root;
+  name = "persuade";
+  for (;;) {
+    const auto parsed = at->get_subcommands();
+    if (parsed.empty()) return at;
+    at = parsed.front();
+    name += " " + at->get_name();
+  }
+}
+
+std::string command_names(CLI::App& app) {
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  }
+  return names;
+}
+
+// CLI11's messages name neither the command nor the choices ("A subcommand
+// is required" for `persuade frobnicate` as for `persuade mesh`).
+int report_parse_error(CLI::App& root, const CLI::ParseError& e) {
+  std::string name;
+  CLI::App* command = innermost_command(root, name);
+  const auto extra = command->remaining();
+  const bool wants_subcommand = command->get_require_subcommand_min() > 0 &&
+                                command->get_subcommands().empty();
+  if (wants_subcommand && !extra.empty()) {
+    std::fprintf(stderr, "%s: unknown command '%s' (commands: %s)\n", name.c_str(),
+                 extra.front().c_str(), command_names(*command).c_str());
+  } else if (wants_subcommand) {
+    std::fprintf(stderr, "%s: a command is required (commands: %s)\n", name.c_str(),
+                 command_names(*command).c_str());
+  } else {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+  }
+  std::fprintf(stderr, "Run '%s --help' for details.\n", name.c_str());
+  return 2;
 }
 
 }  // namespace
@@ -50,9 +92,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // Subcommand help ("persuade stats --help") arrives here too.
     if (e.get_exit_code() == 0) return root.exit(e);
-    std::fprintf(stderr, "persuade: %s\n", e.what());
-    std::fprintf(stderr, "Run 'persuade --help' for the list of commands.\n");
-    return 2;
+    return report_parse_error(root, e);
   } catch (const persuade::Error& e) {
     std::fprintf(stderr, "persuade: %s\n", e.what());
     return static_cast<int>(e.status());

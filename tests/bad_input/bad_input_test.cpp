@@ -171,7 +171,7 @@ std::string error_line(const std::string& err) {
   std::string last;
   for (const auto& line : persuade::text::split(err, '\n')) {
     const std::string text(line);
-    if (text.empty() || text.rfind("Run 'persuade --help'", 0) == 0) continue;
+    if (text.empty() || text.rfind("Run 'persuade", 0) == 0) continue;
     last = text;
   }
   return last;
