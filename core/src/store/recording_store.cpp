@@ -370,14 +370,9 @@ void create_schema(const fs::path& temp, const StudyInfo& study) {
       db,
       "INSERT INTO study(id, name, protocol_hash, protocol_version, program_version, "
       "seeds, created_unix_s, display, protocol_text) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?)");
-  insert.bind(1, study.name)
-      .bind(2, study.protocol_hash)
-      .bind(3, study.protocol_version)
-      .bind(4, study.program_version)
-      .bind(5, detail::encode_seeds(study.seeds))
-      .bind(6, study.created_unix_s)
-      .bind(7, study.display.to_string())
-      .bind(8, study.protocol_text);
+  insert.bind_all(study.name, study.protocol_hash, study.protocol_version, study.program_version,
+                  detail::encode_seeds(study.seeds), study.created_unix_s,
+                  study.display.to_string(), study.protocol_text);
   insert.run();
   db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
   db.exec("COMMIT");
@@ -508,12 +503,9 @@ void RecordingStore::add_subject(const SubjectRecord& subject) {
     Statement s(db,
                 "INSERT INTO subject(code, status, exclusion_reason, order_index, fields, "
                 "created_unix_s) VALUES (?, ?, ?, ?, ?, ?)");
-    s.bind(1, subject.code)
-        .bind(2, to_string(subject.status))
-        .bind(3, subject.exclusion_reason)
-        .bind(4, subject.order_index)
-        .bind(5, detail::encode_fields(subject.fields))
-        .bind(6, subject.created_unix_s != 0 ? subject.created_unix_s : unix_now_s());
+    s.bind_all(subject.code, to_string(subject.status), subject.exclusion_reason,
+               subject.order_index, detail::encode_fields(subject.fields),
+               subject.created_unix_s != 0 ? subject.created_unix_s : unix_now_s());
     s.run();
   });
 }
@@ -523,7 +515,7 @@ void RecordingStore::set_subject_status(const std::string& code, SubjectStatus s
   impl_->run([&](const Database& db) {
     require_subject(db, code);
     Statement s(db, "UPDATE subject SET status = ?, exclusion_reason = ? WHERE code = ?");
-    s.bind(1, to_string(status)).bind(2, reason).bind(3, code);
+    s.bind_all(to_string(status), reason, code);
     s.run();
   });
 }
@@ -541,14 +533,11 @@ std::int64_t RecordingStore::begin_session(SessionRecord session) {
     Statement s(db,
                 "INSERT INTO session(subject_code, number, tracker_uri, sampling_rate_hz, "
                 "recorded_eye, started_unix_ms, ended_unix_ms) VALUES (?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, session.subject_code)
-        .bind(2, session.number)
-        .bind(3, session.tracker_uri)
-        .bind(4, session.sampling_rate_hz)
-        .bind(5, session.recorded_eye)
-        .bind(6, session.started_unix_ms != 0 ? session.started_unix_ms : unix_now_ms())
-        .bind(7, session.ended_unix_ms != 0 ? std::optional<std::int64_t>(session.ended_unix_ms)
-                                            : std::nullopt);
+    s.bind_all(session.subject_code, session.number, session.tracker_uri, session.sampling_rate_hz,
+               session.recorded_eye,
+               session.started_unix_ms != 0 ? session.started_unix_ms : unix_now_ms(),
+               session.ended_unix_ms != 0 ? std::optional<std::int64_t>(session.ended_unix_ms)
+                                          : std::nullopt);
     s.run();
     id = db.last_insert_id();
   });
@@ -559,7 +548,7 @@ void RecordingStore::end_session(std::int64_t session_id) {
   impl_->run([&](const Database& db) {
     require_session(db, session_id);
     Statement s(db, "UPDATE session SET ended_unix_ms = ? WHERE id = ?");
-    s.bind(1, unix_now_ms()).bind(2, session_id);
+    s.bind_all(unix_now_ms(), session_id);
     s.run();
   });
 }
@@ -571,13 +560,8 @@ std::int64_t RecordingStore::add_calibration(const CalibrationRecord& c) {
     Statement s(db,
                 "INSERT INTO calibration(session_id, device_time_us, model, coefficients_x, "
                 "coefficients_y, mean_residual_px, max_residual_px) VALUES (?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, c.session_id)
-        .bind(2, c.device_time_us)
-        .bind(3, c.model)
-        .bind(4, detail::encode_doubles(c.coefficients_x))
-        .bind(5, detail::encode_doubles(c.coefficients_y))
-        .bind(6, c.mean_residual_px)
-        .bind(7, c.max_residual_px);
+    s.bind_all(c.session_id, c.device_time_us, c.model, detail::encode_doubles(c.coefficients_x),
+               detail::encode_doubles(c.coefficients_y), c.mean_residual_px, c.max_residual_px);
     s.run();
     id = db.last_insert_id();
     Statement p(db,
@@ -586,16 +570,8 @@ std::int64_t RecordingStore::add_calibration(const CalibrationRecord& c) {
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (std::size_t i = 0; i < c.points.size(); ++i) {
       const CalibrationPoint& q = c.points[i];
-      p.bind(1, id)
-          .bind(2, static_cast<std::int64_t>(i))
-          .bind(3, q.target_x_px)
-          .bind(4, q.target_y_px)
-          .bind(5, q.raw_x)
-          .bind(6, q.raw_y)
-          .bind(7, q.fitted_x_px)
-          .bind(8, q.fitted_y_px)
-          .bind(9, q.residual_px)
-          .bind(10, q.samples_used);
+      p.bind_all(id, static_cast<std::int64_t>(i), q.target_x_px, q.target_y_px, q.raw_x, q.raw_y,
+                 q.fitted_x_px, q.fitted_y_px, q.residual_px, q.samples_used);
       p.run();
     }
   });
@@ -609,11 +585,7 @@ std::int64_t RecordingStore::add_validation(const ValidationRecord& v) {
     Statement s(db,
                 "INSERT INTO validation(session_id, calibration_id, device_time_us, threshold_px, "
                 "passed) VALUES (?, ?, ?, ?, ?)");
-    s.bind(1, v.session_id)
-        .bind(2, v.calibration_id)
-        .bind(3, v.device_time_us)
-        .bind(4, v.threshold_px)
-        .bind(5, v.passed);
+    s.bind_all(v.session_id, v.calibration_id, v.device_time_us, v.threshold_px, v.passed);
     s.run();
     id = db.last_insert_id();
     Statement p(db,
@@ -623,20 +595,10 @@ std::int64_t RecordingStore::add_validation(const ValidationRecord& v) {
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (std::size_t i = 0; i < v.points.size(); ++i) {
       const ValidationPoint& q = v.points[i];
-      p.bind(1, id)
-          .bind(2, static_cast<std::int64_t>(i))
-          .bind(3, q.point_index)
-          .bind(4, q.attempt)
-          .bind(5, q.target_x_px)
-          .bind(6, q.target_y_px)
-          .bind(7, q.accuracy_px)
-          .bind(8, q.accuracy_deg)
-          .bind(9, q.precision_rms_s2s_px)
-          .bind(10, q.precision_rms_s2s_deg)
-          .bind(11, q.precision_sd_px)
-          .bind(12, q.precision_sd_deg)
-          .bind(13, q.data_loss)
-          .bind(14, q.passed);
+      p.bind_all(id, static_cast<std::int64_t>(i), q.point_index, q.attempt, q.target_x_px,
+                 q.target_y_px, q.accuracy_px, q.accuracy_deg, q.precision_rms_s2s_px,
+                 q.precision_rms_s2s_deg, q.precision_sd_px, q.precision_sd_deg, q.data_loss,
+                 q.passed);
       p.run();
     }
   });
@@ -652,7 +614,7 @@ std::int64_t RecordingStore::begin_trial(TrialRecord t) {
       Statement next(db,
                      "SELECT coalesce(max(attempt), 0) + 1 FROM trial WHERE subject_code = ? AND "
                      "position = ?");
-      next.bind(1, t.subject_code).bind(2, t.position);
+      next.bind_all(t.subject_code, t.position);
       next.step();
       t.attempt = static_cast<int>(next.column_int(0));
     }
@@ -662,27 +624,11 @@ std::int64_t RecordingStore::begin_trial(TrialRecord t) {
                 "placement_x_px, placement_y_px, placement_width_px, placement_height_px, "
                 "onset_device_us, offset_device_us, attempt, status, dropped_frames) VALUES "
                 "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, t.subject_code)
-        .bind(2, t.session_id)
-        .bind(3, t.position)
-        .bind(4, t.image_set)
-        .bind(5, to_string(t.method))
-        .bind(6, t.region)
-        .bind(7, t.filler)
-        .bind(8, t.image)
-        .bind(9, t.stimulus_path)
-        .bind(10, t.stimulus_sha256)
-        .bind(11, t.roi_mask_path)
-        .bind(12, t.roi_mask_sha256)
-        .bind(13, t.placement.x_px)
-        .bind(14, t.placement.y_px)
-        .bind(15, t.placement.width_px)
-        .bind(16, t.placement.height_px)
-        .bind(17, t.onset_device_us)
-        .bind(18, t.offset_device_us)
-        .bind(19, t.attempt)
-        .bind(20, to_string(t.status))
-        .bind(21, t.dropped_frames);
+    s.bind_all(t.subject_code, t.session_id, t.position, t.image_set, to_string(t.method), t.region,
+               t.filler, t.image, t.stimulus_path, t.stimulus_sha256, t.roi_mask_path,
+               t.roi_mask_sha256, t.placement.x_px, t.placement.y_px, t.placement.width_px,
+               t.placement.height_px, t.onset_device_us, t.offset_device_us, t.attempt,
+               to_string(t.status), t.dropped_frames);
     s.run();
     id = db.last_insert_id();
   });
@@ -696,12 +642,9 @@ void RecordingStore::finish_trial(std::int64_t trial_id, TimeUs offset_device_us
     Statement s(db,
                 "UPDATE trial SET offset_device_us = ?, status = ?, dropped_frames = ?, "
                 "onset_device_us = CASE WHEN ? THEN ? ELSE onset_device_us END WHERE id = ?");
-    s.bind(1, offset_device_us)
-        .bind(2, to_string(status))
-        .bind(3, dropped_frames)
-        .bind(4, std::int64_t{onset_device_us.has_value() ? 1 : 0})
-        .bind(5, onset_device_us.value_or(0))
-        .bind(6, trial_id);
+    s.bind_all(offset_device_us, to_string(status), dropped_frames,
+               std::int64_t{onset_device_us.has_value() ? 1 : 0}, onset_device_us.value_or(0),
+               trial_id);
     s.run();
     if (db.changes() == 0) {
       detail::throw_input(db.path(), "trial " + std::to_string(trial_id) + " does not exist");
@@ -712,7 +655,7 @@ void RecordingStore::finish_trial(std::int64_t trial_id, TimeUs offset_device_us
 void RecordingStore::set_trial_status(std::int64_t trial_id, TrialStatus status) {
   impl_->run([&](const Database& db) {
     Statement s(db, "UPDATE trial SET status = ? WHERE id = ?");
-    s.bind(1, to_string(status)).bind(2, trial_id);
+    s.bind_all(to_string(status), trial_id);
     s.run();
     if (db.changes() == 0) {
       detail::throw_input(db.path(), "trial " + std::to_string(trial_id) + " does not exist");

@@ -65,6 +65,14 @@ class Statement {
   Statement& bind(int i, const char* v) { return bind(i, std::string_view(v)); }
   Statement& bind(int i, std::optional<std::int64_t> v);
   Statement& bind_null(int i);
+  /// Binds `values` to parameters 1, 2, ... in order, so a row's fields are
+  /// listed once, in the order of the statement's column list.
+  template <class... Values>
+  Statement& bind_all(const Values&... values) {
+    int i = 0;
+    (bind(++i, values), ...);
+    return *this;
+  }
 
   /// Steps once: true when a row is available, false when done.
   bool step();

@@ -256,7 +256,7 @@ std::optional<TrialRecord> StoreReader::trial(std::int64_t trial_id) const {
 GazeTrace StoreReader::samples(std::int64_t session_id, TimeUs from_us, TimeUs to_us) const {
   return impl_->guarded([&] {
     Statement s(impl_->db, kSampleQuery);
-    s.bind(1, session_id).bind(2, from_us).bind(3, to_us);
+    s.bind_all(session_id, from_us, to_us);
     GazeTrace trace;
     while (s.step()) {
       const bool valid = (static_cast<std::uint32_t>(s.column_int(8)) & kSampleValid) != 0;
@@ -271,7 +271,7 @@ std::vector<GazeSample> StoreReader::raw_samples(std::int64_t session_id, TimeUs
                                                  TimeUs to_us) const {
   return impl_->guarded([&] {
     Statement s(impl_->db, kSampleQuery);
-    s.bind(1, session_id).bind(2, from_us).bind(3, to_us);
+    s.bind_all(session_id, from_us, to_us);
     std::vector<GazeSample> out;
     while (s.step()) out.push_back(read_sample(s));
     return out;
@@ -282,7 +282,7 @@ void StoreReader::for_each_sample(std::int64_t session_id, TimeUs from_us, TimeU
                                   const std::function<void(const GazeSample&)>& visit) const {
   impl_->guarded([&] {
     Statement s(impl_->db, kSampleQuery);
-    s.bind(1, session_id).bind(2, from_us).bind(3, to_us);
+    s.bind_all(session_id, from_us, to_us);
     while (s.step()) visit(read_sample(s));
   });
 }
