@@ -42,6 +42,17 @@ function(persuade_test name)
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE ${arg_LIBS} GTest::gtest GTest::gmock
     GTest::gtest_main persuade_warnings persuade_test_support)
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS "${arg_LABELS}" TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_LIST ${name}_TESTS
+    PROPERTIES TIMEOUT 600)
+  # Labels are set by a script of our own that runs after discovery:
+  # gtest_discover_tests flattens a list-valued LABELS property, so
+  # "demo;slow" would give LABELS=demo and a property named "slow".
+  # (PARSE_ARGV keeps a quoted "a;b" as one element with escaped semicolons.)
+  string(REPLACE "\\;" ";" labels "${arg_LABELS}")
+  if(labels)
+    set(script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+    file(WRITE "${script}"
+      "set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+  endif()
 endfunction()
