@@ -23,17 +23,12 @@ class StatusLine final : public protocols::SessionObserver {
   }
   void on_status(const protocols::SessionStatus& s) override {
     if (quiet_) return;
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "%s | %s %d/%d | %.1f Hz | dropped %lld | lost %.1f %% | validation %s",
-                  s.subject.c_str(), s.phase.c_str(), s.trial, s.trials, s.tracker_rate_hz,
-                  static_cast<long long>(s.dropped_records), s.track_loss_pct,
-                  s.last_validation.empty() ? "-" : s.last_validation.c_str());
+    const std::string line = protocols::format_status(s);
     if (tty_) {
-      std::fprintf(stderr, "\r\033[K%s", line);
+      std::fprintf(stderr, "\r\033[K%s", line.c_str());
       open_ = true;
     } else if (s.phase != last_phase_ || s.trial != last_trial_) {
-      std::fprintf(stderr, "%s\n", line);
+      std::fprintf(stderr, "%s\n", line.c_str());
     }
     last_phase_ = s.phase;
     last_trial_ = s.trial;
@@ -81,6 +76,8 @@ void register_run_command(CLI::App& root) {
                 "With --virtual-subject: run on device time as fast as the machine allows");
   cmd->add_option("--virtual-seed", opts->virtual_seed, "Seed of the simulated subject")
       ->capture_default_str();
+  cmd->add_flag("--monitor", opts->session.monitor,
+                "Open a second window for the experimenter: live gaze over the subject's screen");
   cmd->add_flag("--json", opts->json, "Print one JSON object with the outcome on stdout");
   cmd->callback([opts] {
     const auto protocol = protocols::load_protocol(opts->protocol);

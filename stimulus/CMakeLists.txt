@@ -14,6 +14,7 @@ persuade_module(stimulus
     src/gl.cpp
     src/gl_context.cpp
     src/gl_context_egl.cpp
+    src/gaze_monitor.cpp
     src/glfw_window.cpp
     src/image.cpp
     src/image_set.cpp

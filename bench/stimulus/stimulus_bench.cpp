@@ -11,8 +11,12 @@
 //      derivatives) for 650 K vertices; baseline: area-weighted vertex normals
 //      of the same mesh (one pass over the faces);
 //   4. presenter frame-interval jitter (SD, max) over 300 frames under X;
-//      baseline: the same absolute-deadline pacing with no drawing.
-// Usage: stimulus_bench [--quick]   (--quick: item 1 only)
+//      baseline: the same absolute-deadline pacing with no drawing;
+//   5. the same presenter showing a 1280x1024 stimulus without and with the
+//      experimenter's gaze monitor attached (30 Hz, 240 Hz gaze fed in),
+//      alternated twice so load changes hit both.
+// Usage: stimulus_bench [--quick | --presenter]
+//   (--quick: item 1 only; --presenter: items 4 and 5 only)
 // The malloc tunables of app/main.cpp are set here too (llvmpipe is ~4x
 // faster with them).
 #include <malloc.h>
@@ -25,6 +29,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -32,6 +37,7 @@
 #include "persuade/core/clock.hpp"
 #include "persuade/filter/normals.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
+#include "persuade/stimulus/gaze_monitor.hpp"
 #include "persuade/stimulus/presenter.hpp"
 #include "persuade/stimulus/renderer.hpp"
 #include "procedural_meshes.hpp"
@@ -162,12 +168,23 @@ Jitter sleep_pacing_jitter(double period_ms) {
   return jitter_of(intervals);
 }
 
-void presenter_jitter() {
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || *display == '\0') {
-    std::printf("presenter jitter: skipped (no DISPLAY; run under xvfb-run)\n");
-    return;
+std::vector<double> frame_intervals_ms(const Presenter& presenter) {
+  std::vector<double> intervals;
+  for (const auto& f : presenter.frames()) {
+    if (f.frame > 0) intervals.push_back(double(f.interval_us) / 1000.0);
   }
+  return intervals;
+}
+
+bool have_display() {
+  const char* display = std::getenv("DISPLAY");
+  if (display != nullptr && *display != '\0') return true;
+  std::printf("presenter jitter: skipped (no DISPLAY; run under xvfb-run)\n");
+  return false;
+}
+
+void presenter_jitter() {
+  if (!have_display()) return;
   SteadyClock clock;
   PresenterConfig config;
   config.fullscreen = true;
@@ -175,10 +192,7 @@ void presenter_jitter() {
   Presenter presenter(config, clock, nullptr);
   presenter.show_fixation();
   for (int i = 0; i < 301; ++i) presenter.step();
-  std::vector<double> intervals;
-  for (const auto& f : presenter.frames()) {
-    if (f.frame > 0) intervals.push_back(double(f.interval_us) / 1000.0);
-  }
+  const auto intervals = frame_intervals_ms(presenter);
   const Jitter j = jitter_of(intervals);
   const auto timing = presenter.timing();
   const Jitter base = sleep_pacing_jitter(double(timing.period_us) / 1000.0);
@@ -191,10 +205,70 @@ void presenter_jitter() {
               base.mean_ms, base.sd_ms, base.max_ms);
 }
 
+// 300 intervals of a 1280x1024 stimulus, optionally with a gaze monitor
+// attached and fed 4 samples per frame (a 240 Hz tracker) moving in a circle.
+struct MonitorRun {
+  Jitter jitter;
+  int dropped = 0;
+  std::int64_t monitor_frames = 0;
+};
+
+MonitorRun stimulus_run(const Image& image, bool with_monitor) {
+  SteadyClock clock;
+  PresenterConfig config;
+  config.fullscreen = true;
+  std::unique_ptr<GazeMonitor> monitor;
+  if (with_monitor) monitor = std::make_unique<GazeMonitor>(MonitorConfig{}, config);
+  Presenter presenter(config, clock, nullptr);
+  presenter.attach_monitor(monitor.get());
+  presenter.show_image(image);
+  std::int64_t sample = 0;
+  for (int i = 0; i < 301; ++i) {
+    presenter.step();
+    for (int k = 0; monitor && k < 4; ++k, ++sample) {
+      GazeSample g;
+      g.device_time_us = clock.now_us() - (3 - k) * 4167;
+      g.x_px = 640 + 300 * std::cos(double(sample) * 0.01);
+      g.y_px = 512 + 300 * std::sin(double(sample) * 0.01);
+      g.flags = kSampleValid;
+      monitor->add_gaze(g);
+    }
+  }
+  MonitorRun r;
+  r.jitter = jitter_of(frame_intervals_ms(presenter));
+  r.dropped = presenter.total_dropped_frames();
+  r.monitor_frames = monitor ? monitor->frames_drawn() : 0;
+  presenter.attach_monitor(nullptr);
+  return r;
+}
+
+void monitor_jitter() {
+  if (!have_display()) return;
+  Image image(1280, 1024, 3);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c) image.at(x, y, c) = std::uint8_t((x * (c + 1) + y) & 255);
+  for (int round = 0; round < 2; ++round) {
+    for (bool with_monitor : {false, true}) {
+      const MonitorRun r = stimulus_run(image, with_monitor);
+      std::printf(
+          "stimulus 1280x1024, %s: mean %.3f ms, SD %.3f ms, max %.3f ms, dropped %d, monitor "
+          "frames %lld\n",
+          with_monitor ? "with gaze monitor" : "no monitor       ", r.jitter.mean_ms,
+          r.jitter.sd_ms, r.jitter.max_ms, r.dropped, static_cast<long long>(r.monitor_frames));
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
+  if (argc > 1 && std::string(argv[1]) == "--presenter") {
+    presenter_jitter();
+    monitor_jitter();
+    return 0;
+  }
   const auto wall_start = WallClock::now();
   const double cpu_start = process_cpu_ms();
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
@@ -210,6 +284,7 @@ int main(int argc, char** argv) {
     render_figures(renderer, big, "torus 650K vertices", 5);
     curvature_figures(big);
     presenter_jitter();
+    monitor_jitter();
   }
   // On a shared machine the wall time per render grows with the load; the
   // CPU/wall ratio tells how much of the two cores this process got.

@@ -14,6 +14,7 @@
 #include "persuade/core/version.hpp"
 #include "persuade/protocols/orders.hpp"
 #include "persuade/protocols/stimuli.hpp"
+#include "persuade/stimulus/gaze_monitor.hpp"
 #include "persuade/stimulus/presenter.hpp"
 #include "persuade/tracker/calibration.hpp"
 #include "persuade/tracker/sim.hpp"
@@ -148,7 +149,9 @@ class Runner final : public stimulus::PresenterSink {
   void note(const std::string& line) {
     if (o_.observer) o_.observer->on_note(line);
   }
+  SessionStatus current_status() const;
   void status(const std::string& phase, int trial);
+  void refresh_monitor_status();
   bool calibrate();
   bool drift_check(int position);
   void run_trial(const Trial& t);
@@ -172,6 +175,7 @@ class Runner final : public stimulus::PresenterSink {
   std::unique_ptr<store::RecordingStore> store_;
   std::unique_ptr<tracker::Tracker> owned_tracker_;
   tracker::Tracker* tracker_ = nullptr;  // owned_tracker_ or SessionOptions::tracker
+  std::unique_ptr<stimulus::GazeMonitor> monitor_;  // before presenter_: outlives it
   std::unique_ptr<stimulus::Presenter> presenter_;
   std::optional<tracker::QuadraticMap> map_;
   tracker::CalibrationSession* calibration_ = nullptr;  // while calibrating
@@ -188,6 +192,9 @@ class Runner final : public stimulus::PresenterSink {
   std::int64_t lost_ = 0;
   TimeUs first_device_ = -1, last_device_ = 0;
   std::string last_validation_;
+  std::string phase_;  // of the last status()
+  int phase_trial_ = 0;
+  TimeUs monitor_status_us_ = 0;
 };
 
 void Runner::open_store() {
@@ -272,6 +279,10 @@ void Runner::open_devices() {
   // Fast mode moves the clock in the presenter's deadline sleeps: never vsync.
   if (o_.redraw_only_on_change) pc.allow_vsync = false;
   presenter_ = std::make_unique<stimulus::Presenter>(pc, *clock_, this);
+  if (o_.monitor) {
+    monitor_ = std::make_unique<stimulus::GazeMonitor>(stimulus::MonitorConfig{}, pc);
+    presenter_->attach_monitor(monitor_.get());
+  }
   store::SessionRecord session;
   session.subject_code = o_.subject;
   session.tracker_uri = uri;
@@ -296,6 +307,7 @@ void Runner::pump() {
       if (s.gaze.flags & kSampleTrackLost) ++lost_;
       store_->record_sample(session_id_, s.gaze);
       recent_.push_back(s.gaze);
+      if (monitor_) monitor_->add_gaze(s.gaze);
       ++out_.samples;
     }
     while (!recent_.empty() && recent_.front().device_time_us < last_device_ - 200'000)
@@ -311,18 +323,18 @@ void Runner::frame(bool* clicked) {
   const auto click = presenter_->step();
   pump();
   if (presenter_->aborted() || aborted_) throw StoppedBySubject{};
+  refresh_monitor_status();
   if (clicked) {
     *clicked =
         click.has_value() || (o_.virtual_subject && o_.virtual_subject->clicks_at(device_now()));
   }
 }
 
-void Runner::status(const std::string& phase, int trial) {
-  if (!o_.observer) return;
+SessionStatus Runner::current_status() const {
   SessionStatus s;
   s.subject = o_.subject;
-  s.phase = phase;
-  s.trial = trial;
+  s.phase = phase_;
+  s.trial = phase_trial_;
   s.trials = static_cast<int>(order_.trials.size());
   const auto stats = tracker_->stats();
   const double span_s = (last_device_ - first_device_) / 1e6;
@@ -332,7 +344,25 @@ void Runner::status(const std::string& phase, int trial) {
   s.track_loss_pct =
       out_.samples ? 100.0 * static_cast<double>(lost_) / static_cast<double>(out_.samples) : 0;
   s.last_validation = last_validation_;
-  o_.observer->on_status(s);
+  return s;
+}
+
+void Runner::status(const std::string& phase, int trial) {
+  phase_ = phase;
+  phase_trial_ = trial;
+  if (!o_.observer && !monitor_) return;
+  const SessionStatus s = current_status();
+  if (o_.observer) o_.observer->on_status(s);
+  if (monitor_) monitor_->set_status(format_status(s));
+}
+
+// The monitor's title between phase changes: rate and loss twice a second.
+void Runner::refresh_monitor_status() {
+  if (!monitor_) return;
+  const TimeUs now = clock_->now_us();
+  if (now - monitor_status_us_ < 500'000) return;
+  monitor_status_us_ = now;
+  monitor_->set_status(format_status(current_status()));
 }
 
 void Runner::message(const std::string& text) {
@@ -538,6 +568,10 @@ void Runner::run_trial(const Trial& t) {
   rec.placement = {(p_.display.width_px - picture.width) / 2.0,
                    (p_.display.height_px - picture.height) / 2.0,
                    static_cast<double>(picture.width), static_cast<double>(picture.height)};
+  // The monitor outlines the analysis region (read now, not after the onset).
+  stimulus::Image roi;
+  if (monitor_ && !rec.roi_mask_path.empty())
+    roi = stimulus::read_png(manifest_.path_of(rec.roi_mask_path), 1);
   // The record exists before the stimulus appears, so an attempt killed
   // mid-trial is kept (incomplete); its onset is filled in on completion.
   rec.onset_device_us = device_now();
@@ -548,6 +582,7 @@ void Runner::run_trial(const Trial& t) {
   const int dropped_before = presenter_->total_dropped_frames();
   awaiting_ = stimulus::Screen::stimulus;
   presenter_->show_image(picture);
+  if (!roi.empty()) monitor_->set_regions(roi);
   status("trial", t.position);
   bool announced = false;
   TimeUs onset = 0;
@@ -616,6 +651,16 @@ SessionOutcome Runner::run() {
 std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px,
                                                      std::uint64_t seed, double click_after_ms) {
   return std::make_unique<SteeredSubject>(width_px, height_px, seed, click_after_ms);
+}
+
+std::string format_status(const SessionStatus& s) {
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%s | %s %d/%d | %.1f Hz | dropped %lld | lost %.1f %% | validation %s",
+                s.subject.c_str(), s.phase.c_str(), s.trial, s.trials, s.tracker_rate_hz,
+                static_cast<long long>(s.dropped_records), s.track_loss_pct,
+                s.last_validation.empty() ? "-" : s.last_validation.c_str());
+  return line;
 }
 
 SessionOutcome run_session(const Protocol& protocol, const SessionOptions& options) {

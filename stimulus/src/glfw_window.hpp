@@ -15,6 +15,10 @@ struct WindowRequest {
   bool fullscreen = false;  ///< on the primary monitor, at width x height
   bool decorated = true;
   std::string title = "persuade";
+  bool resizable = true;  ///< GLFW's default
+  /// false: showing the window does not take keyboard focus (the monitor
+  /// leaves the subject's key presses to the presenter).
+  bool focus_on_show = true;
 };
 
 /// Owns one GLFW window; glfwInit/glfwTerminate are reference counted across

@@ -14,6 +14,7 @@
 
 #include "glfw_window.hpp"
 #include "persuade/core/atomic_output.hpp"
+#include "persuade/stimulus/gaze_monitor.hpp"
 #include "persuade/core/error.hpp"
 
 namespace persuade::stimulus {
@@ -93,6 +94,7 @@ struct Presenter::Impl {
   PresenterConfig config;
   Clock& clock;
   PresenterSink* sink;
+  GazeMonitor* monitor = nullptr;
   std::unique_ptr<GlfwWindow> window;
   PresenterTiming timing;
   std::vector<FrameRecord> frames;
@@ -304,6 +306,7 @@ struct Presenter::Impl {
     if (redraw) glFinish();
     record.flip_us = clock.now_us();
     if (config.virtual_photodiode) record.photodiode_code = read_photodiode();
+    update_monitor(record);
     if (!frames.empty()) {
       record.interval_us = record.flip_us - frames.back().flip_us;
       record.dropped_before =
@@ -319,6 +322,13 @@ struct Presenter::Impl {
     glfwPollEvents();
     if (glfwWindowShouldClose(window->handle())) abort_requested = true;
     return record;
+  }
+
+  // After the subject's flip is on screen and timestamped, never before.
+  void update_monitor(const FrameRecord& record) {
+    if (monitor == nullptr) return;
+    monitor->set_screen(screen, target_x, target_y);
+    if (monitor->after_subject_flip(record.flip_us)) window->make_current();
   }
 
   std::optional<Click> step() {
@@ -355,6 +365,10 @@ struct Presenter::Impl {
     image_width = image.width;
     image_height = image.height;
     gl::check_error("presenter image upload");
+    if (monitor != nullptr) {
+      monitor->set_image(image);
+      window->make_current();
+    }
   }
 
   int dropped_since(std::size_t first_frame) const {
@@ -424,6 +438,9 @@ std::optional<Click> Presenter::wait_for_click(std::optional<double> timeout_s) 
 }
 bool Presenter::aborted() const {
   return impl_->abort_requested;
+}
+void Presenter::attach_monitor(GazeMonitor* monitor) {
+  impl_->monitor = monitor;
 }
 void Presenter::inject_stall_us(TimeUs stall_us) {
   impl_->pending_stall_us = stall_us;

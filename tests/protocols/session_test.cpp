@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "../stimulus/x_display.hpp"
@@ -43,7 +44,8 @@ class SessionTest : public ::testing::Test {
     build_stimuli(protocol_, {});
   }
 
-  SessionOutcome run(const std::string& subject, bool resume, int abort_after = 0) {
+  SessionOutcome run(const std::string& subject, bool resume, int abort_after = 0,
+                     const std::filesystem::path& store = {}, bool monitor = false) {
     ManualClock clock(1'000'000);
     auto virtual_subject = make_steered_subject(640, 512, 7);
     SessionOptions o;
@@ -53,6 +55,8 @@ class SessionTest : public ::testing::Test {
     o.clock = &clock;
     o.virtual_subject = virtual_subject.get();
     o.abort_after_onset_of = abort_after;
+    o.store = store;
+    o.monitor = monitor;
     return run_session(protocol_, o);
   }
 
@@ -181,4 +185,58 @@ TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
   EXPECT_GE(raw.back().device_time_us, newest_seen);
   // Indices are contiguous: no hole in what was committed.
   EXPECT_EQ(raw.back().index - raw.front().index + 1, static_cast<std::int64_t>(raw.size()));
+}
+
+namespace {
+
+// Field by field, NaN equal to NaN (track loss has no position).
+bool same_value(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || a == b;
+}
+
+}  // namespace
+
+// The experimenter's monitor draws after the subject's flips and never
+// moves the clock: the same session with and without it records the same
+// samples, trial times and messages.
+TEST_F(SessionTest, TheGazeMonitorChangesNothingThatIsRecorded) {
+  const auto plain = run("M1", false, 0, dir_ / "plain.sqlite", false);
+  const auto watched = run("M1", false, 0, dir_ / "watched.sqlite", true);
+  EXPECT_EQ(watched.trials_completed, 13);
+  EXPECT_EQ(watched.samples, plain.samples);
+  const store::StoreReader a(dir_ / "plain.sqlite"), b(dir_ / "watched.sqlite");
+  const auto sa = a.raw_samples(a.sessions("M1").at(0).id);
+  const auto sb = b.raw_samples(b.sessions("M1").at(0).id);
+  ASSERT_EQ(sa.size(), sb.size());
+  ASSERT_GT(sa.size(), 600u);
+  for (std::size_t i = 0; i < sa.size(); ++i) {
+    ASSERT_EQ(sa[i].index, sb[i].index) << i;
+    ASSERT_EQ(sa[i].device_time_us, sb[i].device_time_us) << i;
+    ASSERT_EQ(sa[i].host_time_us, sb[i].host_time_us) << i;
+    ASSERT_EQ(sa[i].flags, sb[i].flags) << i;
+    ASSERT_TRUE(same_value(sa[i].raw_x, sb[i].raw_x) && same_value(sa[i].raw_y, sb[i].raw_y)) << i;
+    ASSERT_TRUE(same_value(sa[i].x_px, sb[i].x_px) && same_value(sa[i].y_px, sb[i].y_px)) << i;
+  }
+  const auto ta = a.complete_trials(), tb = b.complete_trials();
+  ASSERT_EQ(ta.size(), tb.size());
+  for (std::size_t i = 0; i < ta.size(); ++i) {
+    EXPECT_EQ(ta[i].onset_device_us, tb[i].onset_device_us) << i;
+    EXPECT_EQ(ta[i].offset_device_us, tb[i].offset_device_us) << i;
+    EXPECT_EQ(ta[i].image, tb[i].image) << i;
+  }
+  const auto ma = a.messages(a.sessions("M1").at(0).id);
+  const auto mb = b.messages(b.sessions("M1").at(0).id);
+  ASSERT_EQ(ma.size(), mb.size());
+  for (std::size_t i = 0; i < ma.size(); ++i) {
+    EXPECT_EQ(ma[i].message.text, mb[i].message.text) << i;
+    EXPECT_EQ(ma[i].message.device_time_us, mb[i].message.device_time_us) << i;
+  }
+}
+
+TEST_F(SessionTest, RunWithMonitorFromTheCommandLine) {
+  const auto r = persuade::testing::run_persuade(
+      {"run", (dir_ / "study.toml").string(), "--subject", "C1", "--windowed", "--virtual-subject",
+       "--fast", "--monitor", "--json"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"trials_completed\":13"), std::string::npos) << r.out;
 }

@@ -17,6 +17,11 @@ persuade_test(stimulus_presenter_tests
   LIBS persuade::stimulus X11::X11 X11::Xtst
   LABELS stimulus window)
 
+persuade_test(stimulus_monitor_tests
+  SOURCES gaze_monitor_test.cpp x_display.cpp
+  LIBS persuade::stimulus X11::X11 X11::Xtst
+  LABELS stimulus window)
+
 find_package(nlohmann_json REQUIRED)
 persuade_test(stimulus_cli_tests
   SOURCES render_cli_test.cpp

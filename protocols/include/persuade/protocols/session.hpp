@@ -48,6 +48,10 @@ struct SessionStatus {
   std::string last_validation;  ///< "passed: mean 11.2 px, max 24.0 px"
 };
 
+/// The one-line form: "S01 | trial 3/13 | 60.0 Hz | dropped 0 | lost 0.4 % |
+/// validation passed: ..." (the terminal status line and the monitor title).
+std::string format_status(const SessionStatus& status);
+
 class SessionObserver {
  public:
   virtual ~SessionObserver() = default;
@@ -105,6 +109,10 @@ struct SessionOptions {
   /// content changed (PresenterConfig::redraw_only_on_change).
   bool redraw_only_on_change = false;
   SessionObserver* observer = nullptr;
+  /// Open the experimenter's live-gaze monitor window (stimulus::GazeMonitor)
+  /// next to the subject's: the subject's screen, the gaze trail, ROI
+  /// outlines and the status line. Drawn after the subject's flips at 30 Hz.
+  bool monitor = false;
   /// Test hook: stop (as if killed) right after this position's stimulus
   /// onset; 0 = never.
   int abort_after_onset_of = 0;

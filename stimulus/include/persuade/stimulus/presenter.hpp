@@ -36,6 +36,8 @@
 
 namespace persuade::stimulus {
 
+class GazeMonitor;
+
 enum class Corner { top_left, top_right, bottom_left, bottom_right };
 
 struct PresenterConfig {
@@ -170,6 +172,12 @@ class Presenter {
   std::optional<Click> wait_for_click(std::optional<double> timeout_s = std::nullopt);
   /// True once Escape was pressed or the window was closed.
   bool aborted() const;
+
+  /// Mirrors every following screen and image to `monitor` (null: none) and
+  /// lets it draw after each flip, once the flip is swapped, finished and
+  /// timestamped (see gaze_monitor.hpp for the timing rule). Attach before
+  /// showing an image. The monitor must outlive the presenter or be detached.
+  void attach_monitor(GazeMonitor* monitor);
 
   /// Test and diagnostics hook: sleeps `stall_us` after drawing the next
   /// frame, before its pacing deadline (simulates a hiccup).
