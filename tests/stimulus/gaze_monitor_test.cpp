@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 
 #include "persuade/core/clock.hpp"
 #include "persuade/core/error.hpp"
@@ -107,7 +108,8 @@ TEST_F(GazeMonitorTest, MarkerIsDrawnAtTheScaledGazeOverTheStimulus) {
   EXPECT_EQ(count_colour(shot, MonitorColours::marker), 11 * 11);
   // Away from the gaze, each quadrant's pixels are the image's: image pixel
   // (ix, iy) is at screen (160 + ix, 128 + iy), monitor half that.
-  for (const auto [ix, iy] : {std::pair{40, 40}, {280, 40}, {40, 220}, {300, 240}}) {
+  const std::pair<int, int> inside_quadrants[] = {{40, 40}, {280, 40}, {40, 220}, {300, 240}};
+  for (const auto& [ix, iy] : inside_quadrants) {
     const int mx = (160 + ix) / 2, my = (128 + iy) / 2;
     const std::uint8_t rgb[3] = {image.at(ix, iy, 0), image.at(ix, iy, 1), image.at(ix, iy, 2)};
     EXPECT_TRUE(has_colour(shot, mx, my, rgb)) << ix << "," << iy;
@@ -190,7 +192,7 @@ TEST_F(GazeMonitorTest, MaskOfAnotherSizeIsRejected) {
   }
 }
 
-TEST_F(GazeMonitorTest, AResizedWindowLetterboxesTheScreen) {
+TEST_F(GazeMonitorTest, AWindowOfAnotherShapeLetterboxesTheScreen) {
   MonitorConfig config = half_size();
   config.width_px = 480;  // wider than 5:4: grey screen 320 wide, centred
   GazeMonitor monitor(config, subject_screen());
