@@ -111,7 +111,8 @@ void register_run_command(CLI::App& root) {
                   {"aborted", out.aborted},
                   {"recalibrations", out.recalibrations},
                   {"drift_failures", out.drift_failures},
-                  {"samples", out.samples}});
+                  {"samples", out.samples},
+                  {"monitor_frames", out.monitor_frames}});
     } else {
       std::printf("%s: %d trials completed from position %d (order slot %d)%s\n",
                   out.subject.c_str(), out.trials_completed, out.first_position, out.order_slot + 1,

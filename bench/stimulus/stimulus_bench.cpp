@@ -14,7 +14,7 @@
 //      baseline: the same absolute-deadline pacing with no drawing;
 //   5. the same presenter showing a 1280x1024 stimulus without and with the
 //      experimenter's gaze monitor attached (30 Hz, 240 Hz gaze fed in),
-//      alternated twice so load changes hit both.
+//      alternated three times so load changes hit both.
 // Usage: stimulus_bench [--quick | --presenter]
 //   (--quick: item 1 only; --presenter: items 4 and 5 only)
 // The malloc tunables of app/main.cpp are set here too (llvmpipe is ~4x
@@ -210,7 +210,8 @@ void presenter_jitter() {
 struct MonitorRun {
   Jitter jitter;
   int dropped = 0;
-  std::int64_t monitor_frames = 0;
+  std::int64_t monitor_frames = 0, monitor_skipped = 0;
+  double monitor_cost_ms = 0;
 };
 
 MonitorRun stimulus_run(const Image& image, bool with_monitor) {
@@ -238,6 +239,8 @@ MonitorRun stimulus_run(const Image& image, bool with_monitor) {
   r.jitter = jitter_of(frame_intervals_ms(presenter));
   r.dropped = presenter.total_dropped_frames();
   r.monitor_frames = monitor ? monitor->frames_drawn() : 0;
+  r.monitor_skipped = monitor ? monitor->frames_skipped() : 0;
+  r.monitor_cost_ms = monitor ? monitor->draw_cost_us() / 1000 : 0;
   presenter.attach_monitor(nullptr);
   return r;
 }
@@ -248,14 +251,15 @@ void monitor_jitter() {
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x)
       for (int c = 0; c < 3; ++c) image.at(x, y, c) = std::uint8_t((x * (c + 1) + y) & 255);
-  for (int round = 0; round < 2; ++round) {
+  for (int round = 0; round < 3; ++round) {
     for (bool with_monitor : {false, true}) {
       const MonitorRun r = stimulus_run(image, with_monitor);
       std::printf(
-          "stimulus 1280x1024, %s: mean %.3f ms, SD %.3f ms, max %.3f ms, dropped %d, monitor "
-          "frames %lld\n",
+          "stimulus 1280x1024, %s: mean %.3f ms, SD %.3f ms, max %.3f ms, dropped %d; monitor "
+          "frames %lld, skipped %lld, draw estimate %.2f ms\n",
           with_monitor ? "with gaze monitor" : "no monitor       ", r.jitter.mean_ms,
-          r.jitter.sd_ms, r.jitter.max_ms, r.dropped, static_cast<long long>(r.monitor_frames));
+          r.jitter.sd_ms, r.jitter.max_ms, r.dropped, static_cast<long long>(r.monitor_frames),
+          static_cast<long long>(r.monitor_skipped), r.monitor_cost_ms);
     }
   }
 }
@@ -265,6 +269,10 @@ void monitor_jitter() {
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
   if (argc > 1 && std::string(argv[1]) == "--presenter") {
+    if (!have_display()) return 0;
+    // Holds GLFW initialised across the runs: under Xvfb here, the 5th or 6th
+    // glfwInit after a glfwTerminate failed to reopen the display.
+    Renderer keep_glfw(GlBackend::glfw);
     presenter_jitter();
     monitor_jitter();
     return 0;

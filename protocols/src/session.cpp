@@ -641,6 +641,7 @@ SessionOutcome Runner::run() {
   tracker_->stop();
   pump();
   presenter_->finish();
+  if (monitor_) out_.monitor_frames = monitor_->frames_drawn();
   store_->end_session(session_id_);
   store_->close();
   return out_;

@@ -72,13 +72,19 @@ struct GazeMonitor::Impl {
   Image image;  // RGB copy of the stimulus, with the ROI outline baked in
   gl::Texture texture;
   gl::Framebuffer fbo;
+  // The mirrored screen at the window's size, redrawn only when it changes.
+  gl::Texture cache_texture;
+  gl::Framebuffer cache_fbo;
+  int cache_width = 0, cache_height = 0;
+  bool cache_valid = false;
   Screen screen = Screen::blank;
   double target_x = 0, target_y = 0;
   std::deque<GazeSample> trail;
   std::string status;
   std::string shown_title;
   TimeUs last_draw_us = 0;
-  std::int64_t drawn = 0;
+  std::int64_t drawn = 0, skipped = 0;
+  double cost_us = 0;
   bool hidden = false;  // closed by the experimenter
 
   Impl(const MonitorConfig& c, const PresenterConfig& s) : config(c), screen_config(s) {
@@ -95,6 +101,10 @@ struct GazeMonitor::Impl {
     glfwSwapInterval(0);
     place_window();
     shown_title = config.title;
+    // A first frame now, before the subject's: the window is mapped and the
+    // driver's buffers are allocated outside any timed frame.
+    render();
+    glfwSwapBuffers(window->handle());
   }
 
   // Away from the subject's window: on a second monitor when there is one,
@@ -206,13 +216,40 @@ struct GazeMonitor::Impl {
     fill_marker(v, s.x_px, s.y_px, kMarkerPx, MonitorColours::marker);
   }
 
-  View render() {
-    window->make_current();
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    const View v = current_view();
-    glViewport(0, 0, v.fb_width, v.fb_height);
+  void update_cache(const View& v) {
+    if (cache_valid && cache_width == v.fb_width && cache_height == v.fb_height) return;
+    if (cache_width != v.fb_width || cache_height != v.fb_height || cache_fbo.get() == 0) {
+      cache_texture.reset(gl::gen_texture());
+      glBindTexture(GL_TEXTURE_2D, cache_texture.get());
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, v.fb_width, v.fb_height, 0, GL_RGBA,
+                   GL_UNSIGNED_BYTE, nullptr);
+      cache_fbo.reset(gl::gen_framebuffer());
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, cache_fbo.get());
+      glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                             cache_texture.get(), 0);
+      cache_width = v.fb_width;
+      cache_height = v.fb_height;
+    }
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, cache_fbo.get());
     glEnable(GL_SCISSOR_TEST);
     draw_screen(v);
+    glDisable(GL_SCISSOR_TEST);
+    gl::check_error("monitor screen cache");
+    cache_valid = true;
+  }
+
+  View render() {
+    window->make_current();
+    const View v = current_view();
+    glViewport(0, 0, v.fb_width, v.fb_height);
+    glDisable(GL_SCISSOR_TEST);
+    update_cache(v);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, cache_fbo.get());
+    glBlitFramebuffer(0, 0, v.fb_width, v.fb_height, 0, 0, v.fb_width, v.fb_height,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glEnable(GL_SCISSOR_TEST);
     draw_gaze(v);
     glDisable(GL_SCISSOR_TEST);
     update_title();
@@ -245,6 +282,7 @@ struct GazeMonitor::Impl {
                            0);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     gl::check_error("monitor image upload");
+    cache_valid = false;
   }
 };
 
@@ -282,6 +320,9 @@ void GazeMonitor::set_regions(const Image& mask) {
 }
 
 void GazeMonitor::set_screen(Screen screen, double target_x_px, double target_y_px) {
+  if (screen == impl_->screen && target_x_px == impl_->target_x && target_y_px == impl_->target_y)
+    return;
+  impl_->cache_valid = false;
   impl_->screen = screen;
   impl_->target_x = target_x_px;
   impl_->target_y = target_y_px;
@@ -298,8 +339,10 @@ void GazeMonitor::set_status(const std::string& line) {
   impl_->status = line;
 }
 
-bool GazeMonitor::after_subject_flip(TimeUs now_us) {
+bool GazeMonitor::after_subject_flip(Clock& clock, TimeUs next_flip_due_us,
+                                     double subject_period_us) {
   Impl& m = *impl_;
+  const TimeUs now_us = clock.now_us();
   if (m.hidden) return false;
   if (glfwWindowShouldClose(m.window->handle())) {
     glfwHideWindow(m.window->handle());
@@ -310,8 +353,18 @@ bool GazeMonitor::after_subject_flip(TimeUs now_us) {
   // subject gives a 30 Hz monitor every other flip, not every third.
   const double period_us = m.config.rate_hz > 0 ? 1e6 / m.config.rate_hz : 0;
   if (m.drawn > 0 && double(now_us - m.last_draw_us) + 1000 < period_us) return false;
+  // Finish a quarter period before the subject's next flip is due, or wait.
+  const double latest_end = double(next_flip_due_us) - subject_period_us / 4;
+  if (double(now_us) + m.cost_us > latest_end) {
+    ++m.skipped;
+    m.cost_us *= 0.97;  // so a one-off slow frame does not stop the monitor for good
+    return false;
+  }
   m.render();
   glfwSwapBuffers(m.window->handle());
+  // The running maximum rises at once and decays slowly.
+  const auto took = double(clock.now_us() - now_us);
+  m.cost_us = std::max(took, 0.9 * m.cost_us + 0.1 * took);
   m.last_draw_us = now_us;
   ++m.drawn;
   return true;
@@ -346,6 +399,14 @@ std::string GazeMonitor::title() const {
 
 std::int64_t GazeMonitor::frames_drawn() const {
   return impl_->drawn;
+}
+
+std::int64_t GazeMonitor::frames_skipped() const {
+  return impl_->skipped;
+}
+
+double GazeMonitor::draw_cost_us() const {
+  return impl_->cost_us;
 }
 
 }  // namespace persuade::stimulus

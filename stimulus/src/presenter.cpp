@@ -328,7 +328,12 @@ struct Presenter::Impl {
   void update_monitor(const FrameRecord& record) {
     if (monitor == nullptr) return;
     monitor->set_screen(screen, target_x, target_y);
-    if (monitor->after_subject_flip(record.flip_us)) window->make_current();
+    // Paced: the next grid deadline; with vsync, one period after this flip.
+    const double next_due = timing.vsync ? double(record.flip_us) + timing.period_us
+                                         : double(grid_origin_us) +
+                                               double(grid_index + 1) * timing.period_us;
+    if (monitor->after_subject_flip(clock, TimeUs(std::llround(next_due)), timing.period_us))
+      window->make_current();
   }
 
   std::optional<Click> step() {

@@ -204,6 +204,11 @@ TEST_F(SessionTest, TheGazeMonitorChangesNothingThatIsRecorded) {
   const auto watched = run("M1", false, 0, dir_ / "watched.sqlite", true);
   EXPECT_EQ(watched.trials_completed, 13);
   EXPECT_EQ(watched.samples, plain.samples);
+  // It did draw: about 30 frames per second of the session (device time).
+  EXPECT_EQ(plain.monitor_frames, 0);
+  const double seconds = static_cast<double>(plain.samples) / 60.0;
+  EXPECT_GT(static_cast<double>(watched.monitor_frames), 25 * seconds);
+  EXPECT_LT(static_cast<double>(watched.monitor_frames), 31 * seconds);
   const store::StoreReader a(dir_ / "plain.sqlite"), b(dir_ / "watched.sqlite");
   const auto sa = a.raw_samples(a.sessions("M1").at(0).id);
   const auto sb = b.raw_samples(b.sessions("M1").at(0).id);
@@ -239,4 +244,7 @@ TEST_F(SessionTest, RunWithMonitorFromTheCommandLine) {
        "--fast", "--monitor", "--json"});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_NE(r.out.find("\"trials_completed\":13"), std::string::npos) << r.out;
+  const auto at = r.out.find("\"monitor_frames\":");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GT(std::stoll(r.out.substr(at + 17)), 100) << r.out;
 }

@@ -130,6 +130,7 @@ struct SessionOutcome {
   int recalibrations = 0;
   int drift_failures = 0;
   std::int64_t samples = 0;
+  std::int64_t monitor_frames = 0;  ///< frames the --monitor window drew
 };
 
 /// Runs one session. Throws InputError for a protocol/store/stimulus

@@ -16,7 +16,12 @@
 // window's swap and glFinish (and after the flip was timestamped), when at
 // least 1 / `rate_hz` (less 1 ms of slack for flip-time rounding) has passed
 // since its last frame — every other flip at 60 Hz for 30 Hz — and its own
-// swap uses swap interval 0 so it never waits for a vertical blank. Mirrored images are uploaded when the
+// swap uses swap interval 0 so it never waits for a vertical blank. It
+// also skips a due frame when its own draw time (measured on the session
+// clock, a slowly decaying running maximum) would not end a quarter period
+// before the subject's next flip is due; skipped frames are counted.
+// The mirrored screen is drawn into a cached texture at the window's size
+// only when it changes, so a monitor frame is one 1:1 copy plus the gaze. Mirrored images are uploaded when the
 // presenter uploads its own (before the stimulus onset, not during it).
 // Closing the monitor window hides it; the session goes on. The window never
 // takes keyboard focus when shown, so the subject's key presses stay with
@@ -79,9 +84,10 @@ class GazeMonitor {
   /// The status line (shown in the window title).
   void set_status(const std::string& line);
 
-  /// Called after each subject flip: draws and swaps when 1 / rate_hz has
-  /// passed since the last monitor frame (on `now_us`). True when it drew.
-  bool after_subject_flip(TimeUs now_us);
+  /// Called after each subject flip with the session clock and the time the
+  /// subject's next flip is due: draws and swaps when a frame is due (rate)
+  /// and fits the budget (see the timing rule above). True when it drew.
+  bool after_subject_flip(Clock& clock, TimeUs next_flip_due_us, double subject_period_us);
 
   /// Draws the current view into the back buffer and reads it back with
   /// glReadPixels (RGB, top row first, framebuffer size); no swap.
@@ -90,6 +96,11 @@ class GazeMonitor {
   void to_window(double x_px, double y_px, double& wx, double& wy) const;
   std::string title() const;
   std::int64_t frames_drawn() const;
+  /// Due frames left out because they would not fit before the subject's
+  /// next flip.
+  std::int64_t frames_skipped() const;
+  /// Current estimate of one monitor frame's draw time (session clock, µs).
+  double draw_cost_us() const;
 
  private:
   struct Impl;
