@@ -212,6 +212,9 @@ struct MonitorRun {
   int dropped = 0;
   std::int64_t monitor_frames = 0, monitor_skipped = 0;
   double monitor_cost_ms = 0;
+  // Late intervals (> 1.5 periods) whose first flip the monitor drew after.
+  int late_after_monitor = 0, late_otherwise = 0;
+  std::int64_t longest_at = 0;  // flip ending the longest interval
 };
 
 MonitorRun stimulus_run(const Image& image, bool with_monitor) {
@@ -224,8 +227,11 @@ MonitorRun stimulus_run(const Image& image, bool with_monitor) {
   presenter.attach_monitor(monitor.get());
   presenter.show_image(image);
   std::int64_t sample = 0;
+  std::vector<bool> monitor_drew;  // after flip i
   for (int i = 0; i < 301; ++i) {
+    const std::int64_t drawn_before = monitor ? monitor->frames_drawn() : 0;
     presenter.step();
+    monitor_drew.push_back(monitor && monitor->frames_drawn() > drawn_before);
     for (int k = 0; monitor && k < 4; ++k, ++sample) {
       GazeSample g;
       g.device_time_us = clock.now_us() - (3 - k) * 4167;
@@ -238,6 +244,13 @@ MonitorRun stimulus_run(const Image& image, bool with_monitor) {
   MonitorRun r;
   r.jitter = jitter_of(frame_intervals_ms(presenter));
   r.dropped = presenter.total_dropped_frames();
+  const auto& frames = presenter.frames();
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    if (frames[i].interval_us > frames[std::size_t(r.longest_at)].interval_us)
+      r.longest_at = std::int64_t(i);
+    if (frames[i].dropped_before == 0) continue;
+    (monitor_drew[i - 1] ? r.late_after_monitor : r.late_otherwise) += 1;
+  }
   r.monitor_frames = monitor ? monitor->frames_drawn() : 0;
   r.monitor_skipped = monitor ? monitor->frames_skipped() : 0;
   r.monitor_cost_ms = monitor ? monitor->draw_cost_us() / 1000 : 0;
@@ -256,10 +269,12 @@ void monitor_jitter() {
       const MonitorRun r = stimulus_run(image, with_monitor);
       std::printf(
           "stimulus 1280x1024, %s: mean %.3f ms, SD %.3f ms, max %.3f ms, dropped %d; monitor "
-          "frames %lld, skipped %lld, draw estimate %.2f ms\n",
+          "frames %lld, skipped %lld, draw estimate %.2f ms; late intervals after a monitor "
+          "frame %d, after none %d; longest ends flip %lld\n",
           with_monitor ? "with gaze monitor" : "no monitor       ", r.jitter.mean_ms,
           r.jitter.sd_ms, r.jitter.max_ms, r.dropped, static_cast<long long>(r.monitor_frames),
-          static_cast<long long>(r.monitor_skipped), r.monitor_cost_ms);
+          static_cast<long long>(r.monitor_skipped), r.monitor_cost_ms, r.late_after_monitor,
+          r.late_otherwise, static_cast<long long>(r.longest_at));
     }
   }
 }

@@ -216,8 +216,7 @@ struct GazeMonitor::Impl {
     fill_marker(v, s.x_px, s.y_px, kMarkerPx, MonitorColours::marker);
   }
 
-  void update_cache(const View& v) {
-    if (cache_valid && cache_width == v.fb_width && cache_height == v.fb_height) return;
+  void allocate_cache(const View& v) {
     if (cache_width != v.fb_width || cache_height != v.fb_height || cache_fbo.get() == 0) {
       cache_texture.reset(gl::gen_texture());
       glBindTexture(GL_TEXTURE_2D, cache_texture.get());
@@ -229,7 +228,13 @@ struct GazeMonitor::Impl {
                              cache_texture.get(), 0);
       cache_width = v.fb_width;
       cache_height = v.fb_height;
+      cache_valid = false;
     }
+  }
+
+  void update_cache(const View& v) {
+    if (cache_valid && cache_width == v.fb_width && cache_height == v.fb_height) return;
+    allocate_cache(v);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, cache_fbo.get());
     glEnable(GL_SCISSOR_TEST);
     draw_screen(v);
@@ -280,9 +285,23 @@ struct GazeMonitor::Impl {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo.get());
     glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture.get(),
                            0);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    warm_up(current_view());
     gl::check_error("monitor image upload");
     cache_valid = false;
+  }
+
+  // The driver does the real work of a new texture at its first use: use it
+  // now (a scaled copy, finished) rather than in the first monitor frame
+  // after the stimulus onset, where the bench saw a 50-200 ms subject frame.
+  void warm_up(const View& v) {
+    allocate_cache(v);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, cache_fbo.get());
+    glDisable(GL_SCISSOR_TEST);
+    glBlitFramebuffer(0, 0, image.width, image.height, 0, 0, v.fb_width, v.fb_height,
+                      GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glFinish();
   }
 };
 
@@ -353,8 +372,9 @@ bool GazeMonitor::after_subject_flip(Clock& clock, TimeUs next_flip_due_us,
   // subject gives a 30 Hz monitor every other flip, not every third.
   const double period_us = m.config.rate_hz > 0 ? 1e6 / m.config.rate_hz : 0;
   if (m.drawn > 0 && double(now_us - m.last_draw_us) + 1000 < period_us) return false;
-  // Finish a quarter period before the subject's next flip is due, or wait.
-  const double latest_end = double(next_flip_due_us) - subject_period_us / 4;
+  // Finish half a period before the subject's next flip is due, or wait (a
+  // quarter period left more late subject frames in stimulus_bench --presenter).
+  const double latest_end = double(next_flip_due_us) - subject_period_us / 2;
   if (double(now_us) + m.cost_us > latest_end) {
     ++m.skipped;
     m.cost_us *= 0.97;  // so a one-off slow frame does not stop the monitor for good

@@ -18,7 +18,7 @@
 // since its last frame — every other flip at 60 Hz for 30 Hz — and its own
 // swap uses swap interval 0 so it never waits for a vertical blank. It
 // also skips a due frame when its own draw time (measured on the session
-// clock, a slowly decaying running maximum) would not end a quarter period
+// clock, a slowly decaying running maximum) would not end half a period
 // before the subject's next flip is due; skipped frames are counted.
 // The mirrored screen is drawn into a cached texture at the window's size
 // only when it changes, so a monitor frame is one 1:1 copy plus the gaze. Mirrored images are uploaded when the
