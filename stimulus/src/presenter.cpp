@@ -14,8 +14,8 @@
 
 #include "glfw_window.hpp"
 #include "persuade/core/atomic_output.hpp"
-#include "persuade/stimulus/gaze_monitor.hpp"
 #include "persuade/core/error.hpp"
+#include "persuade/stimulus/gaze_monitor.hpp"
 
 namespace persuade::stimulus {
 namespace {

@@ -21,8 +21,9 @@
 // clock, a slowly decaying running maximum) would not end half a period
 // before the subject's next flip is due; skipped frames are counted.
 // The mirrored screen is drawn into a cached texture at the window's size
-// only when it changes, so a monitor frame is one 1:1 copy plus the gaze. Mirrored images are uploaded when the
-// presenter uploads its own (before the stimulus onset, not during it).
+// only when it changes, so a monitor frame is one 1:1 copy plus the gaze.
+// Mirrored images are uploaded (and first used, finished) when the presenter
+// uploads its own: before the stimulus onset, not during the stimulus.
 // Closing the monitor window hides it; the session goes on. The window never
 // takes keyboard focus when shown, so the subject's key presses stay with
 // the presenter.
