@@ -11,8 +11,12 @@
 //      derivatives) for 650 K vertices; baseline: area-weighted vertex normals
 //      of the same mesh (one pass over the faces);
 //   4. presenter frame-interval jitter (SD, max) over 300 frames under X;
-//      baseline: the same absolute-deadline pacing with no drawing.
-// Usage: stimulus_bench [--quick]   (--quick: item 1 only)
+//      baseline: the same absolute-deadline pacing with no drawing;
+//   5. the same presenter showing a 1280x1024 stimulus without and with the
+//      experimenter's gaze monitor attached (30 Hz, 240 Hz gaze fed in),
+//      alternated three times so load changes hit both.
+// Usage: stimulus_bench [--quick | --presenter]
+//   (--quick: item 1 only; --presenter: items 4 and 5 only)
 // The malloc tunables of app/main.cpp are set here too (llvmpipe is ~4x
 // faster with them).
 #include <malloc.h>
@@ -25,6 +29,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -32,6 +37,7 @@
 #include "persuade/core/clock.hpp"
 #include "persuade/filter/normals.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
+#include "persuade/stimulus/gaze_monitor.hpp"
 #include "persuade/stimulus/presenter.hpp"
 #include "persuade/stimulus/renderer.hpp"
 #include "procedural_meshes.hpp"
@@ -162,12 +168,23 @@ Jitter sleep_pacing_jitter(double period_ms) {
   return jitter_of(intervals);
 }
 
-void presenter_jitter() {
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || *display == '\0') {
-    std::printf("presenter jitter: skipped (no DISPLAY; run under xvfb-run)\n");
-    return;
+std::vector<double> frame_intervals_ms(const Presenter& presenter) {
+  std::vector<double> intervals;
+  for (const auto& f : presenter.frames()) {
+    if (f.frame > 0) intervals.push_back(double(f.interval_us) / 1000.0);
   }
+  return intervals;
+}
+
+bool have_display() {
+  const char* display = std::getenv("DISPLAY");
+  if (display != nullptr && *display != '\0') return true;
+  std::printf("presenter jitter: skipped (no DISPLAY; run under xvfb-run)\n");
+  return false;
+}
+
+void presenter_jitter() {
+  if (!have_display()) return;
   SteadyClock clock;
   PresenterConfig config;
   config.fullscreen = true;
@@ -175,10 +192,7 @@ void presenter_jitter() {
   Presenter presenter(config, clock, nullptr);
   presenter.show_fixation();
   for (int i = 0; i < 301; ++i) presenter.step();
-  std::vector<double> intervals;
-  for (const auto& f : presenter.frames()) {
-    if (f.frame > 0) intervals.push_back(double(f.interval_us) / 1000.0);
-  }
+  const auto intervals = frame_intervals_ms(presenter);
   const Jitter j = jitter_of(intervals);
   const auto timing = presenter.timing();
   const Jitter base = sleep_pacing_jitter(double(timing.period_us) / 1000.0);
@@ -191,10 +205,93 @@ void presenter_jitter() {
               base.mean_ms, base.sd_ms, base.max_ms);
 }
 
+// 300 intervals of a 1280x1024 stimulus, optionally with a gaze monitor
+// attached and fed 4 samples per frame (a 240 Hz tracker) moving in a circle.
+struct MonitorRun {
+  Jitter jitter;
+  int dropped = 0;
+  std::int64_t monitor_frames = 0, monitor_skipped = 0;
+  double monitor_cost_ms = 0;
+  // Late intervals (> 1.5 periods) whose first flip the monitor drew after.
+  int late_after_monitor = 0, late_otherwise = 0;
+  std::int64_t longest_at = 0;  // flip ending the longest interval
+};
+
+MonitorRun stimulus_run(const Image& image, bool with_monitor) {
+  SteadyClock clock;
+  PresenterConfig config;
+  config.fullscreen = true;
+  std::unique_ptr<GazeMonitor> monitor;
+  if (with_monitor) monitor = std::make_unique<GazeMonitor>(MonitorConfig{}, config);
+  Presenter presenter(config, clock, nullptr);
+  presenter.attach_monitor(monitor.get());
+  presenter.show_image(image);
+  std::int64_t sample = 0;
+  std::vector<bool> monitor_drew;  // after flip i
+  for (int i = 0; i < 301; ++i) {
+    const std::int64_t drawn_before = monitor ? monitor->frames_drawn() : 0;
+    presenter.step();
+    monitor_drew.push_back(monitor && monitor->frames_drawn() > drawn_before);
+    for (int k = 0; monitor && k < 4; ++k, ++sample) {
+      GazeSample g;
+      g.device_time_us = clock.now_us() - (3 - k) * 4167;
+      g.x_px = 640 + 300 * std::cos(double(sample) * 0.01);
+      g.y_px = 512 + 300 * std::sin(double(sample) * 0.01);
+      g.flags = kSampleValid;
+      monitor->add_gaze(g);
+    }
+  }
+  MonitorRun r;
+  r.jitter = jitter_of(frame_intervals_ms(presenter));
+  r.dropped = presenter.total_dropped_frames();
+  const auto& frames = presenter.frames();
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    if (frames[i].interval_us > frames[std::size_t(r.longest_at)].interval_us)
+      r.longest_at = std::int64_t(i);
+    if (frames[i].dropped_before == 0) continue;
+    (monitor_drew[i - 1] ? r.late_after_monitor : r.late_otherwise) += 1;
+  }
+  r.monitor_frames = monitor ? monitor->frames_drawn() : 0;
+  r.monitor_skipped = monitor ? monitor->frames_skipped() : 0;
+  r.monitor_cost_ms = monitor ? monitor->draw_cost_us() / 1000 : 0;
+  presenter.attach_monitor(nullptr);
+  return r;
+}
+
+void monitor_jitter() {
+  if (!have_display()) return;
+  Image image(1280, 1024, 3);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c) image.at(x, y, c) = std::uint8_t((x * (c + 1) + y) & 255);
+  for (int round = 0; round < 3; ++round) {
+    for (bool with_monitor : {false, true}) {
+      const MonitorRun r = stimulus_run(image, with_monitor);
+      std::printf(
+          "stimulus 1280x1024, %s: mean %.3f ms, SD %.3f ms, max %.3f ms, dropped %d; monitor "
+          "frames %lld, skipped %lld, draw estimate %.2f ms; late intervals after a monitor "
+          "frame %d, after none %d; longest ends flip %lld\n",
+          with_monitor ? "with gaze monitor" : "no monitor       ", r.jitter.mean_ms,
+          r.jitter.sd_ms, r.jitter.max_ms, r.dropped, static_cast<long long>(r.monitor_frames),
+          static_cast<long long>(r.monitor_skipped), r.monitor_cost_ms, r.late_after_monitor,
+          r.late_otherwise, static_cast<long long>(r.longest_at));
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
+  if (argc > 1 && std::string(argv[1]) == "--presenter") {
+    if (!have_display()) return 0;
+    // Holds GLFW initialised across the runs: under Xvfb here, the 5th or 6th
+    // glfwInit after a glfwTerminate failed to reopen the display.
+    Renderer keep_glfw(GlBackend::glfw);
+    presenter_jitter();
+    monitor_jitter();
+    return 0;
+  }
   const auto wall_start = WallClock::now();
   const double cpu_start = process_cpu_ms();
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
@@ -210,6 +307,7 @@ int main(int argc, char** argv) {
     render_figures(renderer, big, "torus 650K vertices", 5);
     curvature_figures(big);
     presenter_jitter();
+    monitor_jitter();
   }
   // On a shared machine the wall time per render grows with the load; the
   // CPU/wall ratio tells how much of the two cores this process got.
