@@ -14,6 +14,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#include <immintrin.h>
+#endif
 
 namespace persuade::filter {
 namespace {
@@ -42,7 +45,7 @@ inline double exp_on_gaussian_support(double x) {
 
 /// Gaussian-weighted mean of c over the first n points.
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 double
 weighted_mean(const double* __restrict d2, const double* __restrict c, std::size_t n,
@@ -61,7 +64,7 @@ weighted_mean(const double* __restrict d2, const double* __restrict c, std::size
 /// (coordinates in separate arrays), formed exactly as the reference
 /// (nanoflann) forms them, so membership of N(v, 2 sigma) agrees bit for bit.
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 void squared_distances(const double* __restrict x, const double* __restrict y,
                        const double* __restrict z, std::size_t n, const double* q,
@@ -76,34 +79,81 @@ void squared_distances(const double* __restrict x, const double* __restrict y,
   }
 }
 
-/// bin[j] = the number of thresholds[0..count) that d2[j] is not below.
-#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
-#endif
-void count_bins(const double* __restrict d2, std::size_t n, const double* thresholds,
-                std::size_t count, double* __restrict bin) {
-  for (std::size_t j = 0; j < n; ++j) bin[j] = 0.0;
-  for (std::size_t k = 0; k < count; ++k) {
-    const double t = thresholds[k];
-#pragma omp simd
-    for (std::size_t j = 0; j < n; ++j) bin[j] += d2[j] < t ? 0.0 : 1.0;
+/// Copies the points of (d2, c)[0, n) with d2 < threshold, in order, to
+/// (out_d2, out_c); returns how many. The outputs need room for n + 8
+/// values (the vector path stores whole registers). A branch would
+/// mispredict on about half of the points, so both paths are branch-free.
+std::size_t keep_below_scalar(const double* d2, const double* c, std::size_t n, double threshold,
+                              double* out_d2, double* out_c) {
+  std::size_t kept = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    out_d2[kept] = d2[j];
+    out_c[kept] = c[j];
+    kept += d2[j] < threshold ? 1 : 0;
   }
+  return kept;
 }
 
-/// Per-thread buffers for one vertex's neighbourhood.
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+// The scalar compaction above was half of the fast path's time (one
+// dependent store per point); AVX-512 compresses eight points per step.
+__attribute__((target("avx512f"))) std::size_t keep_below_avx512(const double* d2,
+                                                                  const double* c, std::size_t n,
+                                                                  double threshold,
+                                                                  double* out_d2, double* out_c) {
+  const __m512d limit = _mm512_set1_pd(threshold);
+  std::size_t kept = 0, j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m512d d = _mm512_loadu_pd(d2 + j);
+    const __mmask8 inside = _mm512_cmp_pd_mask(d, limit, _CMP_LT_OQ);
+    _mm512_storeu_pd(out_d2 + kept, _mm512_maskz_compress_pd(inside, d));
+    _mm512_storeu_pd(out_c + kept, _mm512_maskz_compress_pd(inside, _mm512_loadu_pd(c + j)));
+    kept += static_cast<std::size_t>(__builtin_popcount(inside));
+  }
+  if (j < n) {
+    const auto tail = static_cast<__mmask8>((1u << (n - j)) - 1u);
+    const __m512d d = _mm512_maskz_loadu_pd(tail, d2 + j);
+    const __mmask8 inside = _mm512_mask_cmp_pd_mask(tail, d, limit, _CMP_LT_OQ);
+    _mm512_storeu_pd(out_d2 + kept, _mm512_maskz_compress_pd(inside, d));
+    _mm512_storeu_pd(out_c + kept,
+                     _mm512_maskz_compress_pd(inside, _mm512_maskz_loadu_pd(tail, c + j)));
+    kept += static_cast<std::size_t>(__builtin_popcount(inside));
+  }
+  return kept;
+}
+
+std::size_t keep_below(const double* d2, const double* c, std::size_t n, double threshold,
+                       double* out_d2, double* out_c) {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  return avx512 ? keep_below_avx512(d2, c, n, threshold, out_d2, out_c)
+                : keep_below_scalar(d2, c, n, threshold, out_d2, out_c);
+}
+#else
+std::size_t keep_below(const double* d2, const double* c, std::size_t n, double threshold,
+                       double* out_d2, double* out_c) {
+  return keep_below_scalar(d2, c, n, threshold, out_d2, out_c);
+}
+#endif
+
+/// Per-thread buffers for one vertex's neighbourhood: the squared distances
+/// of one candidate range, and two (d2, c) lists that the levels alternate
+/// between.
 struct Scratch {
-  std::vector<double> d2, c, sorted_d2, sorted_c;
-  std::vector<double> bin;  // small integers, double so the passes vectorise
-  std::vector<std::size_t> bin_start;
+  std::vector<double> range_d2;
+  std::vector<double> d2[2], c[2];
   std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
   std::vector<double> means;
+  void fit(std::size_t n) {
+    if (range_d2.size() >= n + 8) return;
+    for (auto* v : {&range_d2, &d2[0], &d2[1], &c[0], &c[1]}) v->resize(2 * n + 8);
+  }
 };
 
-/// The raw maps S_i at vertex v, written to maps[i][out].
 struct SortedPoints {
   std::vector<double> x, y, z, curvature;  // in the grid's sorted order
 };
 
+/// The raw maps S_i at vertex v, written to maps[i][out].
 void saliency_at(const PointGrid& grid, const SortedPoints& points, const GaussianSet& g,
                  const double q[3], Scratch& s, std::vector<Eigen::VectorXd>& maps,
                  Eigen::Index out) {
@@ -117,44 +167,30 @@ void saliency_at(const PointGrid& grid, const SortedPoints& points, const Gaussi
                                   s.ranges.emplace_back(begin, end);
                                   candidates += static_cast<std::size_t>(end - begin);
                                 });
-  if (s.d2.size() < candidates) {
-    s.d2.resize(2 * candidates);
-    s.c.resize(2 * candidates);
-    s.bin.resize(2 * candidates);
-    s.sorted_d2.resize(2 * candidates);
-    s.sorted_c.resize(2 * candidates);
-  }
-  // 2. Keep the points inside the largest support (branch-free compaction).
-  const double largest = support[gaussians - 1];
+  s.fit(candidates);
+  // 2. Keep the points inside the largest support.
   std::size_t kept = 0;
   for (const auto& [begin, end] : s.ranges) {
     const auto first = static_cast<std::size_t>(begin);
     const auto n = static_cast<std::size_t>(end - begin);
-    double* d2 = s.sorted_d2.data();  // scratch for this range
     squared_distances(points.x.data() + first, points.y.data() + first, points.z.data() + first, n,
-                      q, d2);
-    for (std::size_t j = 0; j < n; ++j) {
-      s.d2[kept] = d2[j];
-      s.c[kept] = points.curvature[first + j];
-      kept += d2[j] < largest ? 1 : 0;
-    }
+                      q, s.range_d2.data());
+    kept += keep_below(s.range_d2.data(), points.curvature.data() + first, n,
+                       support[gaussians - 1], s.d2[0].data() + kept, s.c[0].data() + kept);
   }
-  // 3. Bin b = the smallest support holding the point; Gaussian b then sums
-  //    the prefix of bins 0..b. One vectorised pass per threshold.
-  count_bins(s.d2.data(), kept, support, gaussians - 1, s.bin.data());
-  s.bin_start.assign(gaussians + 1, 0);
-  for (std::size_t j = 0; j < kept; ++j) ++s.bin_start[static_cast<std::size_t>(s.bin[j]) + 1];
-  for (std::size_t b = 1; b <= gaussians; ++b) s.bin_start[b] += s.bin_start[b - 1];
-  for (std::size_t j = 0; j < kept; ++j) {
-    const std::size_t at = s.bin_start[static_cast<std::size_t>(s.bin[j])]++;
-    s.sorted_d2[at] = s.d2[j];
-    s.sorted_c[at] = s.c[j];
-  }
-  // bin_start[b] now holds the end of bin b: the prefix length of Gaussian b.
+  // 3. From the largest Gaussian down: sum the current list, then keep the
+  //    part of it inside the next smaller support (supports are nested).
   s.means.resize(gaussians);
-  for (std::size_t b = 0; b < gaussians; ++b)
-    s.means[b] =
-        weighted_mean(s.sorted_d2.data(), s.sorted_c.data(), s.bin_start[b], g.exponent_scale[b]);
+  int current = 0;
+  for (std::size_t b = gaussians; b-- > 0;) {
+    const double* d2 = s.d2[current].data();
+    const double* c = s.c[current].data();
+    s.means[b] = weighted_mean(d2, c, kept, g.exponent_scale[b]);
+    if (b == 0) break;
+    kept = keep_below(d2, c, kept, support[b - 1], s.d2[1 - current].data(),
+                      s.c[1 - current].data());
+    current = 1 - current;
+  }
   for (std::size_t i = 0; i < g.fine.size(); ++i)
     maps[i][out] = std::abs(s.means[static_cast<std::size_t>(g.fine[i])] -
                             s.means[static_cast<std::size_t>(g.coarse[i])]);

@@ -22,9 +22,10 @@
 // Two implementations agree to 1e-6 of the maximum on every vertex (tested):
 //   - mesh_saliency / SaliencySolver: the fast path. One cell-sorted grid
 //     gather per vertex of every point within the largest support (4 s_5),
-//     shared by all 8 distinct Gaussians; points are binned by the smallest
-//     support containing them, so each Gaussian sums one contiguous prefix
-//     with a vectorised exp; vertices run in grid order on all OpenMP threads.
+//     shared by all 8 distinct Gaussians; from the largest Gaussian down,
+//     each sums its contiguous list with a vectorised exp and then keeps the
+//     part inside the next smaller support (AVX-512 compress where the CPU
+//     has it); vertices run in grid order on all OpenMP threads.
 //   - mesh_saliency_reference: the straightforward per-vertex, per-scale
 //     k-d tree radius search (nanoflann) with std::exp, kept as the
 //     benchmark baseline and the test oracle.
