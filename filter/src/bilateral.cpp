@@ -15,6 +15,11 @@ namespace {
 // Candidate lists reach 2σ_c (1 + margin); vertices may then move up to
 // margin·σ_c before the lists must be rebuilt.
 constexpr double kMargin = 0.05;
+// Lists are padded to a multiple of the kernel's vector width (8 floats)
+// with a sentinel point far outside every ball: its mask is 0, so it adds
+// exact zeros, and the kernel loops never run their scalar remainders
+// (which took about a third of the kernel's time on 80-long lists).
+constexpr std::size_t kPad = 8;
 
 double resolve_sigma_c(const Vertices& V, const BilateralParams& params) {
   return params.sigma_c > 0 ? params.sigma_c : default_sigma_c(V);
@@ -133,6 +138,7 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   // and no pass to count first. The distance test is branch-free (about a
   // third of the tested points are kept, so a branch would mispredict).
   const double reach2 = reach_ * reach_;
+  const auto sentinel = static_cast<int>(global_.size());
   const std::size_t block_count = (set_size + kBlock - 1) / kBlock;
   blocks_.assign(block_count, CandidateBlock{});
   const auto blocks = static_cast<std::int64_t>(block_count);
@@ -168,6 +174,7 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
         // Ascending: ranges come in increasing cell order.
         block.candidates.insert(block.candidates.end(), scratch.begin(),
                                 scratch.begin() + static_cast<std::ptrdiff_t>(found));
+        block.candidates.resize(block.candidates.size() + (kPad - found % kPad) % kPad, sentinel);
         block.offsets[i + 1] = static_cast<int>(block.candidates.size());
       }
       per_vertex = static_cast<double>(block.candidates.size()) / static_cast<double>(len);
@@ -178,9 +185,13 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   built_at_ = V;
   origin_ = Eigen::RowVector3d::Zero();
   if (V.rows() > 0) origin_ = V.colwise().mean();
-  x_.resize(global_.size());
-  y_.resize(global_.size());
-  z_.resize(global_.size());
+  // The sentinel (local index #V): farther from every vertex than the
+  // bounding box's diagonal plus the reach, and still small enough for
+  // float squares.
+  const double far = V.rows() > 0 ? 4.0 * bounding_box_diagonal(V) + 4.0 * reach_ : 1.0;
+  x_.assign(global_.size() + 1, static_cast<float>(far));
+  y_.assign(global_.size() + 1, 0.0f);
+  z_.assign(global_.size() + 1, 0.0f);
 }
 
 void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& N,

@@ -61,7 +61,7 @@ class BilateralDisplacementSolver {
   void compute(const Vertices& V, const RowVectors3& N, Eigen::VectorXd& d);
 
   double sigma_c() const { return sigma_c_; }
-  /// Total candidate-list length (memory: 4 bytes each).
+  /// Total candidate-list length, padding included (memory: 4 bytes each).
   std::int64_t candidate_count() const { return candidate_count_; }
   /// How many times the lists were (re)built, the first included.
   int builds() const { return builds_; }
