@@ -85,8 +85,10 @@ class BilateralDisplacementSolver {
   std::vector<CandidateBlock> blocks_;
   std::int64_t candidate_count_ = 0;
   std::vector<int> set_order_;    // set positions in processing (cell) order
+  std::vector<int> self_at_;      // processing position -> local index
   Vertices built_at_;             // V when the lists were built (#V by 3)
   std::vector<float> x_, y_, z_;  // current local positions relative to origin_
+  std::vector<float> nx_, ny_, nz_;  // current normals, local order
   Eigen::RowVector3d origin_;
   int builds_ = 0;
 };
