@@ -56,22 +56,8 @@ std::vector<int> DistanceField::involved_vertices() const {
   return out;
 }
 
-GeodesicDistanceSolver::GeodesicDistanceSolver(const Mesh& mesh) : mesh_(mesh) {
-  const auto n = static_cast<std::size_t>(mesh.V.rows());
-  face_offsets_.assign(n + 1, 0);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) ++face_offsets_[static_cast<std::size_t>(mesh.F(f, k)) + 1];
-  }
-  for (std::size_t v = 0; v < n; ++v) face_offsets_[v + 1] += face_offsets_[v];
-  vertex_faces_.resize(static_cast<std::size_t>(face_offsets_[n]));
-  std::vector<int> fill(face_offsets_.begin(), face_offsets_.end() - 1);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      vertex_faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(mesh.F(f, k))]++)] =
-          static_cast<int>(f);
-    }
-  }
-}
+GeodesicDistanceSolver::GeodesicDistanceSolver(const Mesh& mesh)
+    : mesh_(mesh), around_(vertex_faces(mesh.F, mesh.V.rows())) {}
 
 Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
     const RoiSelection& region, double outside_limit_in_radii) const {
@@ -117,9 +103,7 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
       heap.pop();
       if (at(done, u) || tu > at(t, u)) continue;
       at(done, u) = 1;
-      for (int slot = face_offsets_[static_cast<std::size_t>(u)];
-           slot < face_offsets_[static_cast<std::size_t>(u) + 1]; ++slot) {
-        const int f = at(vertex_faces_, slot);
+      for (const int f : around_.faces(u)) {
         for (int k = 0; k < 3; ++k) {
           const int w = mesh_.F(f, k);
           if (w == u || at(done, w) || at(inside, w) != side) continue;

@@ -25,22 +25,48 @@ Eigen::VectorXd face_areas(const Vertices& V, const Faces& F) {
   return areas;
 }
 
+namespace {
+
+// Twice the area times the unit normal: area weighting for free.
+Eigen::RowVector3d face_cross(const Vertices& V, const Faces& F, Eigen::Index f) {
+  const Eigen::Vector3d a = V.row(F(f, 0));
+  return (Eigen::Vector3d(V.row(F(f, 1))) - a)
+      .cross(Eigen::Vector3d(V.row(F(f, 2))) - a)
+      .transpose();
+}
+
+void normalise_row(RowVectors3& N, Eigen::Index v) {
+  const double length = N.row(v).norm();
+  if (length > 0)
+    N.row(v) /= length;
+  else
+    N.row(v).setZero();
+}
+
+}  // namespace
+
 RowVectors3 vertex_normals(const Vertices& V, const Faces& F) {
   RowVectors3 N = RowVectors3::Zero(V.rows(), 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0));
-    // The cross product's length is twice the area: area weighting for free.
-    const Eigen::RowVector3d cross = (Eigen::Vector3d(V.row(F(f, 1))) - a)
-                                         .cross(Eigen::Vector3d(V.row(F(f, 2))) - a)
-                                         .transpose();
+    const Eigen::RowVector3d cross = face_cross(V, F, f);
     for (int k = 0; k < 3; ++k) N.row(F(f, k)) += cross;
   }
+  for (Eigen::Index v = 0; v < V.rows(); ++v) normalise_row(N, v);
+  return N;
+}
+
+RowVectors3 vertex_normals(const Vertices& V, const Faces& F, const VertexFaces& around) {
+  RowVectors3 cross(F.rows(), 3);
+#pragma omp parallel for
+  for (Eigen::Index f = 0; f < F.rows(); ++f) cross.row(f) = face_cross(V, F, f);
+  RowVectors3 N(V.rows(), 3);
+  // Each vertex sums its faces in ascending order, as the serial loop does.
+#pragma omp parallel for
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    const double length = N.row(v).norm();
-    if (length > 0)
-      N.row(v) /= length;
-    else
-      N.row(v).setZero();
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    for (const int f : around.faces(v)) sum += cross.row(f);
+    N.row(v) = sum;
+    normalise_row(N, v);
   }
   return N;
 }

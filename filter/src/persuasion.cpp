@@ -77,10 +77,12 @@ double filter_band_radii(const PersuasionOptions& o) {
 void require_nonzero_face_areas(const Mesh& mesh, const std::string& source_name) {
   const double diagonal = bounding_box_diagonal(mesh.V);
   const double limit = kZeroAreaFraction * diagonal * diagonal;
-  std::int64_t count = 0, first = -1;
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+  const Eigen::Index faces = mesh.F.rows();
+  std::int64_t count = 0, first = faces;
+#pragma omp parallel for reduction(+ : count) reduction(min : first)
+  for (Eigen::Index f = 0; f < faces; ++f) {
     if (0.5 * face_cross(mesh.V, mesh.F, static_cast<int>(f)).norm() <= limit) {
-      if (first < 0) first = f;
+      first = std::min<std::int64_t>(first, f);
       ++count;
     }
   }
@@ -125,10 +127,13 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
       }
     }
   }
-  input_face_normals_.resize(static_cast<Eigen::Index>(faces_.size()), 3);
-  for (std::size_t i = 0; i < faces_.size(); ++i) {
-    input_face_normals_.row(static_cast<Eigen::Index>(i)) = face_cross(mesh.V, mesh.F, faces_[i]);
+  const auto face_count = static_cast<std::int64_t>(faces_.size());
+  input_face_normals_.resize(face_count, 3);
+#pragma omp parallel for
+  for (std::int64_t i = 0; i < face_count; ++i) {
+    input_face_normals_.row(i) = face_cross(mesh.V, mesh.F, faces_[static_cast<std::size_t>(i)]);
   }
+  around_ = vertex_faces(mesh.F, n);
   const double diagonal = bounding_box_diagonal(mesh.V);
   min_area_ = kZeroAreaFraction * diagonal * diagonal;
   solver_ = std::make_unique<BilateralDisplacementSolver>(mesh.V, involved_, options_.bilateral);
@@ -158,7 +163,7 @@ std::int64_t PersuasionFilter::count_degenerate(const Vertices& V,
 }
 
 IterationReport PersuasionFilter::step(Vertices& V) {
-  const RowVectors3 normals = vertex_normals(V, mesh_.F);
+  const RowVectors3 normals = vertex_normals(V, mesh_.F, around_);
   solver_->compute(V, normals, d_);
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> delta(
       static_cast<Eigen::Index>(involved_.size()), 3);

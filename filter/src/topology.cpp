@@ -33,4 +33,22 @@ VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count) {
   return adjacency;
 }
 
+VertexFaces vertex_faces(const Faces& F, Eigen::Index vertex_count) {
+  const auto n = static_cast<std::size_t>(vertex_count);
+  VertexFaces around;
+  around.offsets.assign(n + 1, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++around.offsets[static_cast<std::size_t>(F(f, k)) + 1];
+  for (std::size_t v = 0; v < n; ++v) around.offsets[v + 1] += around.offsets[v];
+  around.indices.resize(static_cast<std::size_t>(around.offsets[n]));
+  std::vector<int> fill(around.offsets.begin(), around.offsets.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      around.indices[static_cast<std::size_t>(fill[static_cast<std::size_t>(F(f, k))]++)] =
+          static_cast<int>(f);
+    }
+  }
+  return around;
+}
+
 }  // namespace persuade::filter

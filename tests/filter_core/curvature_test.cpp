@@ -101,6 +101,22 @@ TEST(VertexNormals, PointOutwardOnTheSphere) {
   EXPECT_GT(cosine.minCoeff(), 0.999);
 }
 
+TEST(VertexNormals, TheParallelOverloadIsBitwiseTheSerialOne) {
+  // An isolated vertex (zero normal) and a face listing one vertex twice
+  // (added twice by both) included.
+  Mesh mesh = jittered_sphere();
+  const Eigen::Index n = mesh.vertex_count();
+  mesh.V.conservativeResize(n + 1, 3);
+  mesh.V.row(n) << 5, 5, 5;
+  mesh.F.conservativeResize(mesh.face_count() + 1, 3);
+  mesh.F.row(mesh.face_count() - 1) << 0, 1, 0;
+  const RowVectors3 serial = vertex_normals(mesh);
+  const RowVectors3 parallel =
+      vertex_normals(mesh.V, mesh.F, vertex_faces(mesh.F, mesh.vertex_count()));
+  EXPECT_EQ(parallel, serial);
+  EXPECT_EQ(serial.row(n).norm(), 0.0);
+}
+
 TEST(MeanCurvature, IsolatedVertexAndZeroAreaFaceAreHandled) {
   Mesh mesh = icosphere(2);
   const Eigen::Index n = mesh.vertex_count();

@@ -27,6 +27,7 @@
 
 #include "persuade/filter/mesh.hpp"
 #include "persuade/filter/roi.hpp"
+#include "persuade/filter/topology.hpp"
 
 namespace persuade::filter {
 
@@ -69,8 +70,7 @@ class GeodesicDistanceSolver {
 
  private:
   const Mesh& mesh_;
-  std::vector<int> face_offsets_;  // #V + 1
-  std::vector<int> vertex_faces_;
+  VertexFaces around_;
 };
 
 /// One call: GeodesicDistanceSolver(mesh).distance_field(regions).

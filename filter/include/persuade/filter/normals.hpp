@@ -1,11 +1,13 @@
 #pragma once
 // Per-face and per-vertex normals and areas.
 //
-// Thread safety: pure functions; call them from any thread.
+// Thread safety: pure functions; call them from any thread (the overload
+// taking VertexFaces runs on all OpenMP threads).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "persuade/filter/mesh.hpp"
+#include "persuade/filter/topology.hpp"
 
 namespace persuade::filter {
 
@@ -30,5 +32,8 @@ RowVectors3 vertex_normals(const Vertices& V, const Faces& F);
 inline RowVectors3 vertex_normals(const Mesh& mesh) {
   return vertex_normals(mesh.V, mesh.F);
 }
+/// The same, bit for bit, on all OpenMP threads, with the faces around each
+/// vertex given (for repeated calls on one connectivity).
+RowVectors3 vertex_normals(const Vertices& V, const Faces& F, const VertexFaces& around);
 
 }  // namespace persuade::filter

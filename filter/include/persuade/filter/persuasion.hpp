@@ -30,6 +30,7 @@
 #include "persuade/filter/curvature_change.hpp"
 #include "persuade/filter/distance_field.hpp"
 #include "persuade/filter/mesh.hpp"
+#include "persuade/filter/topology.hpp"
 
 namespace persuade::filter {
 
@@ -100,6 +101,7 @@ class PersuasionFilter {
   Eigen::VectorXd delta_c_;
   std::vector<int> involved_;
   std::vector<int> faces_;  // faces touching an involved vertex
+  VertexFaces around_;      // for the per-iteration vertex normals
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> input_face_normals_;  // of faces_
   double min_area_ = 0;
   double gaussian_sigma_ = 0;

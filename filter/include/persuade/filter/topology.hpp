@@ -26,4 +26,20 @@ struct VertexAdjacency {
 ///   F  #F by 3 indices into [0, vertex_count)
 VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count);
 
+/// The faces around every vertex: faces(v) lists each face with v as a
+/// corner, in ascending face order (a face twice if v is two of its corners).
+struct VertexFaces {
+  std::vector<int> offsets;  ///< #V + 1
+  std::vector<int> indices;
+
+  std::span<const int> faces(Eigen::Index v) const {
+    const auto begin = offsets[static_cast<std::size_t>(v)];
+    const auto end = offsets[static_cast<std::size_t>(v) + 1];
+    return {indices.data() + begin, static_cast<std::size_t>(end - begin)};
+  }
+};
+
+///   F  #F by 3 indices into [0, vertex_count)
+VertexFaces vertex_faces(const Faces& F, Eigen::Index vertex_count);
+
 }  // namespace persuade::filter
