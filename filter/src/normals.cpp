@@ -56,15 +56,14 @@ RowVectors3 vertex_normals(const Vertices& V, const Faces& F) {
 }
 
 RowVectors3 vertex_normals(const Vertices& V, const Faces& F, const VertexFaces& around) {
-  RowVectors3 cross(F.rows(), 3);
-#pragma omp parallel for
-  for (Eigen::Index f = 0; f < F.rows(); ++f) cross.row(f) = face_cross(V, F, f);
   RowVectors3 N(V.rows(), 3);
   // Each vertex sums its faces in ascending order, as the serial loop does.
+  // Every face's cross product is formed at each of its corners: cheaper
+  // than first touching a #F by 3 buffer (31 MB at 1.3 M faces) per call.
 #pragma omp parallel for
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
     Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
-    for (const int f : around.faces(v)) sum += cross.row(f);
+    for (const int f : around.faces(v)) sum += face_cross(V, F, f);
     N.row(v) = sum;
     normalise_row(N, v);
   }
