@@ -15,6 +15,11 @@ namespace {
 // Candidate lists reach 2σ_c (1 + margin); vertices may then move up to
 // margin·σ_c before the lists must be rebuilt.
 constexpr double kMargin = 0.05;
+// Lists are padded to a multiple of the kernel's vector width (8 floats)
+// with a sentinel point far outside every ball: its mask is 0, so it adds
+// exact zeros, and the kernel loops never run their scalar remainders
+// (which took about a third of the kernel's time on 80-long lists).
+constexpr std::size_t kPad = 8;
 
 double resolve_sigma_c(const Vertices& V, const BilateralParams& params) {
   return params.sigma_c > 0 ? params.sigma_c : default_sigma_c(V);
@@ -128,11 +133,15 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   for (const int k : set_at_local) {
     if (k >= 0) set_order_.push_back(k);
   }
+  self_at_.resize(set_size);
+  for (std::size_t i = 0; i < set_size; ++i)
+    self_at_[i] = local_of_set_[static_cast<std::size_t>(set_order_[i])];
   // One pass over the grid per block of kBlock set vertices (in cell order),
   // appending each list to the block's storage: no per-vertex allocation
   // and no pass to count first. The distance test is branch-free (about a
   // third of the tested points are kept, so a branch would mispredict).
   const double reach2 = reach_ * reach_;
+  const auto sentinel = static_cast<int>(global_.size());
   const std::size_t block_count = (set_size + kBlock - 1) / kBlock;
   blocks_.assign(block_count, CandidateBlock{});
   const auto blocks = static_cast<std::int64_t>(block_count);
@@ -151,7 +160,7 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
       block.candidates.reserve(
           static_cast<std::size_t>(per_vertex * 1.1 * static_cast<double>(len)));
       for (std::size_t i = 0; i < len; ++i) {
-        const int self = local_of_set_[static_cast<std::size_t>(set_order_[first + i])];
+        const int self = self_at_[first + i];
         const double* q = &xyz[3 * static_cast<std::size_t>(self)];
         std::size_t found = 0;
         grid.for_each_candidate_range(q, reach_, [&](std::int64_t begin, std::int64_t end) {
@@ -168,6 +177,7 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
         // Ascending: ranges come in increasing cell order.
         block.candidates.insert(block.candidates.end(), scratch.begin(),
                                 scratch.begin() + static_cast<std::ptrdiff_t>(found));
+        block.candidates.resize(block.candidates.size() + (kPad - found % kPad) % kPad, sentinel);
         block.offsets[i + 1] = static_cast<int>(block.candidates.size());
       }
       per_vertex = static_cast<double>(block.candidates.size()) / static_cast<double>(len);
@@ -178,9 +188,14 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   built_at_ = V;
   origin_ = Eigen::RowVector3d::Zero();
   if (V.rows() > 0) origin_ = V.colwise().mean();
-  x_.resize(global_.size());
-  y_.resize(global_.size());
-  z_.resize(global_.size());
+  // The sentinel (local index #V): farther from every vertex than the
+  // bounding box's diagonal plus the reach, and still small enough for
+  // float squares.
+  const double far = V.rows() > 0 ? 4.0 * bounding_box_diagonal(V) + 4.0 * reach_ : 1.0;
+  x_.assign(global_.size() + 1, static_cast<float>(far));
+  y_.assign(global_.size() + 1, 0.0f);
+  z_.assign(global_.size() + 1, 0.0f);
+  for (auto* n : {&nx_, &ny_, &nz_}) n->resize(global_.size());
 }
 
 void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& N,
@@ -198,6 +213,9 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
     x_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 0) - origin_[0]);
     y_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 1) - origin_[1]);
     z_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 2) - origin_[2]);
+    nx_[static_cast<std::size_t>(l)] = static_cast<float>(N(v, 0));
+    ny_[static_cast<std::size_t>(l)] = static_cast<float>(N(v, 1));
+    nz_[static_cast<std::size_t>(l)] = static_cast<float>(N(v, 2));
   }
   const float two_sc = static_cast<float>(2.0 * sigma_c_);
   const KernelArgs args{x_.data(),
@@ -216,16 +234,17 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
       const CandidateBlock& block = blocks_[static_cast<std::size_t>(b)];
       const std::size_t first = static_cast<std::size_t>(b) * kBlock;
       for (std::size_t i = 0; i + 1 < block.offsets.size(); ++i) {
-        const int k = set_order_[first + i];
-        const int v = vertices_[static_cast<std::size_t>(k)];
-        const float n[3] = {static_cast<float>(N(v, 0)), static_cast<float>(N(v, 1)),
-                            static_cast<float>(N(v, 2))};
+        // Everything read here is in processing (cell) order: reading N and
+        // the set's arrays in vertex order cost a cache miss each, ~20 % of
+        // the kernel's time at 650 K vertices.
+        const auto self = static_cast<std::size_t>(self_at_[first + i]);
+        const float n[3] = {nx_[self], ny_[self], nz_[self]};
         const int begin = block.offsets[i];
         const int size = block.offsets[i + 1] - begin;
         scratch.fit(static_cast<std::size_t>(size));
-        d[k] = vertex_displacement(args, local_of_set_[static_cast<std::size_t>(k)], n,
-                                   block.candidates.data() + begin, size, scratch.t.data(),
-                                   scratch.h.data(), scratch.m.data());
+        d[set_order_[first + i]] = vertex_displacement(
+            args, static_cast<int>(self), n, block.candidates.data() + begin, size,
+            scratch.t.data(), scratch.h.data(), scratch.m.data());
       }
     }
   }
