@@ -42,6 +42,13 @@ function(persuade_test name)
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE ${arg_LIBS} GTest::gtest GTest::gmock
     GTest::gtest_main persuade_warnings persuade_test_support)
+  # In the sanitizer build the test sources themselves (gtest-heavy, not the
+  # code under test, which keeps the build type's -O2 -g) are compiled at
+  # -O1 with line tables only: the sanitizer stage's compile time is CI's
+  # largest cost, and reports still carry file:line for every frame.
+  if(PERSUADE_SANITIZE)
+    target_compile_options(${name} PRIVATE -O1 -g1)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
     PROPERTIES LABELS "${arg_LABELS}" TIMEOUT 600)
 endfunction()
