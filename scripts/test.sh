@@ -57,9 +57,14 @@ sanitize_tests() {
   local logs="$build-asan/sanitizer-logs"
   rm -rf "$logs"
   mkdir -p "$logs"
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:log_path=$logs/asan"
-  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
-  export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+  local -x ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:log_path=$logs/asan"
+  local -x UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
+  local -x LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+  # dlclose() keeps modules mapped, so leaks of unloaded GL drivers are
+  # named and matched by lsan.supp (tests/sanitizers/keep_modules.cpp); the
+  # preload comes before libasan, which ASan accepts with this option.
+  local -x LD_PRELOAD="$build-asan/tests/libpersuade_keep_modules.so"
+  ASAN_OPTIONS+=":verify_asan_link_order=0"
   local status=0
   build="$build-asan" run_ctest -LE "${PERSUADE_SANITIZE_EXCLUDE:-timing|slow}" || status=$?
   if [ -n "$(ls -A "$logs")" ]; then

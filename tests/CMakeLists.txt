@@ -10,5 +10,11 @@ target_compile_definitions(persuade_test_support PUBLIC
   PERSUADE_EXE="$<TARGET_FILE:persuade>")
 add_dependencies(persuade_test_support persuade)
 
+# Sanitizer stage only: preloaded so dlclose() keeps GL/X11 modules mapped
+# (see sanitizers/keep_modules.cpp). Not instrumented, links nothing.
+if(PERSUADE_SANITIZE)
+  add_library(persuade_keep_modules SHARED sanitizers/keep_modules.cpp)
+endif()
+
 # One subdirectory of tests per module; each is added when present.
 include(modules.cmake)
