@@ -49,6 +49,17 @@ function(persuade_test name)
   if(PERSUADE_SANITIZE)
     target_compile_options(${name} PRIVATE -O1 -g1)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS "${arg_LABELS}" TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  # The labels are set by a script ctest includes after discovery: passed
+  # through gtest_discover_tests(PROPERTIES LABELS a;b) only the first label
+  # survives (the rest become a property named "b"), which silently emptied
+  # the "timing"/"slow"/"window" selections of every multi-label test.
+  # LABELS "a;b" (quoted) arrives as one escaped element: flatten it.
+  string(REPLACE "\\;" ";" labels "${arg_LABELS}")
+  set(labels_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_script}"
+    "if(${name}_TESTS)\n"
+    "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_script}")
 endfunction()
