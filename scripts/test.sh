@@ -36,19 +36,20 @@ run_ctest() {  # run_ctest [extra ctest arguments]
 stage "tests" run_ctest
 
 # The same suite built with AddressSanitizer + UndefinedBehaviorSanitizer
-# (GCC, -fsanitize=address,undefined -fno-sanitize-recover=all). Opt-in
-# with PERSUADE_SANITIZE_STAGE=1 until a whole-suite pass has been verified
-# in a fresh clone (see docs/reliability.md); it is meant to be on by
-# default. Tests are selected by label, so new tests are included
+# (GCC, -fsanitize=address,undefined -fno-sanitize-recover=all). On by
+# default; PERSUADE_SANITIZE_STAGE=0 skips it. It runs after the normal
+# tests stage, which stops the script (set -e) when it fails. Tests are
+# selected by label, so new tests are included
 # automatically; PERSUADE_SANITIZE_EXCLUDE is a ctest label regex of tests
 # left out (default "timing|slow": real-time pacing, latency and
 # accelerated-pty tests, which the sanitizers slow several-fold, and the
 # multi-minute whole-demo tests, which the normal pass runs), e.g.
-# PERSUADE_SANITIZE_EXCLUDE=timing to include the slow ones. PERSUADE_SANITIZE_STAGE=1 runs
-# the stage. Any sanitizer report fails the stage, also one from a child
-# process whose exit status a test does not look at: every report is also
-# written to $build-asan/sanitizer-logs/ and the stage fails when that
-# folder is not empty. See docs/reliability.md.
+# PERSUADE_SANITIZE_EXCLUDE=timing to include the slow ones. Any sanitizer
+# report fails the stage, also one from a child process whose exit status a
+# test does not look at: every report is also written to
+# $build-asan/sanitizer-logs/ and the stage fails when that folder is not
+# empty. The sanitizer options are local to the stage (later stages set
+# their own). See docs/reliability.md.
 sanitize_build() {
   PERSUADE_BUILD_DIR="$build-asan" "$root/scripts/build.sh" -DPERSUADE_SANITIZE=ON -DPERSUADE_BUILD_BENCH=OFF
 }
@@ -74,7 +75,7 @@ sanitize_tests() {
   fi
   return $status
 }
-if [ "${PERSUADE_SANITIZE_STAGE:-0}" = 1 ]; then
+if [ "${PERSUADE_SANITIZE_STAGE:-1}" = 1 ]; then
   stage "sanitizer build" sanitize_build
   stage "sanitizer tests" sanitize_tests
 fi
