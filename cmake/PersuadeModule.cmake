@@ -42,17 +42,24 @@ function(persuade_test name)
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE ${arg_LIBS} GTest::gtest GTest::gmock
     GTest::gtest_main persuade_warnings persuade_test_support)
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_LIST ${name}_TESTS
-    PROPERTIES TIMEOUT 600)
-  # Labels are set by a script of our own that runs after discovery:
-  # gtest_discover_tests flattens a list-valued LABELS property, so
-  # "demo;slow" would give LABELS=demo and a property named "slow".
-  # (PARSE_ARGV keeps a quoted "a;b" as one element with escaped semicolons.)
-  string(REPLACE "\\;" ";" labels "${arg_LABELS}")
-  if(labels)
-    set(script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
-    file(WRITE "${script}"
-      "set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n")
-    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+  # In the sanitizer build the test sources themselves (gtest-heavy, not the
+  # code under test, which keeps the build type's -O2 -g) are compiled at
+  # -O1 with line tables only: the sanitizer stage's compile time is CI's
+  # largest cost, and reports still carry file:line for every frame.
+  if(PERSUADE_SANITIZE)
+    target_compile_options(${name} PRIVATE -O1 -g1)
   endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  # The labels are set by a script ctest includes after discovery: passed
+  # through gtest_discover_tests(PROPERTIES LABELS a;b) only the first label
+  # survives (the rest become a property named "b"), which silently emptied
+  # the "timing"/"slow"/"window" selections of every multi-label test.
+  # LABELS "a;b" (quoted) arrives as one escaped element: flatten it.
+  string(REPLACE "\\;" ";" labels "${arg_LABELS}")
+  set(labels_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_script}"
+    "if(${name}_TESTS)\n"
+    "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_script}")
 endfunction()

@@ -36,19 +36,20 @@ run_ctest() {  # run_ctest [extra ctest arguments]
 stage "tests" run_ctest
 
 # The same suite built with AddressSanitizer + UndefinedBehaviorSanitizer
-# (GCC, -fsanitize=address,undefined -fno-sanitize-recover=all). Opt-in
-# with PERSUADE_SANITIZE_STAGE=1 until a whole-suite pass has been verified
-# in a fresh clone (see docs/reliability.md); it is meant to be on by
-# default. Tests are selected by label, so new tests are included
+# (GCC, -fsanitize=address,undefined -fno-sanitize-recover=all). On by
+# default; PERSUADE_SANITIZE_STAGE=0 skips it. It runs after the normal
+# tests stage, which stops the script (set -e) when it fails. Tests are
+# selected by label, so new tests are included
 # automatically; PERSUADE_SANITIZE_EXCLUDE is a ctest label regex of tests
 # left out (default "timing|slow": real-time pacing, latency and
 # accelerated-pty tests, which the sanitizers slow several-fold, and the
 # multi-minute whole-demo tests, which the normal pass runs), e.g.
-# PERSUADE_SANITIZE_EXCLUDE=timing to include the slow ones. PERSUADE_SANITIZE_STAGE=1 runs
-# the stage. Any sanitizer report fails the stage, also one from a child
-# process whose exit status a test does not look at: every report is also
-# written to $build-asan/sanitizer-logs/ and the stage fails when that
-# folder is not empty. See docs/reliability.md.
+# PERSUADE_SANITIZE_EXCLUDE=timing to include the slow ones. Any sanitizer
+# report fails the stage, also one from a child process whose exit status a
+# test does not look at: every report is also written to
+# $build-asan/sanitizer-logs/ and the stage fails when that folder is not
+# empty. The sanitizer options are local to the stage (later stages set
+# their own). See docs/reliability.md.
 sanitize_build() {
   PERSUADE_BUILD_DIR="$build-asan" "$root/scripts/build.sh" -DPERSUADE_SANITIZE=ON -DPERSUADE_BUILD_BENCH=OFF
 }
@@ -57,9 +58,14 @@ sanitize_tests() {
   local logs="$build-asan/sanitizer-logs"
   rm -rf "$logs"
   mkdir -p "$logs"
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:log_path=$logs/asan"
-  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
-  export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+  local -x ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:log_path=$logs/asan"
+  local -x UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
+  local -x LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+  # dlclose() keeps modules mapped, so leaks of unloaded GL drivers are
+  # named and matched by lsan.supp (tests/sanitizers/keep_modules.cpp); the
+  # preload comes before libasan, which ASan accepts with this option.
+  local -x LD_PRELOAD="$build-asan/tests/libpersuade_keep_modules.so"
+  ASAN_OPTIONS+=":verify_asan_link_order=0"
   local status=0
   build="$build-asan" run_ctest -LE "${PERSUADE_SANITIZE_EXCLUDE:-timing|slow}" || status=$?
   if [ -n "$(ls -A "$logs")" ]; then
@@ -69,7 +75,7 @@ sanitize_tests() {
   fi
   return $status
 }
-if [ "${PERSUADE_SANITIZE_STAGE:-0}" = 1 ]; then
+if [ "${PERSUADE_SANITIZE_STAGE:-1}" = 1 ]; then
   stage "sanitizer build" sanitize_build
   stage "sanitizer tests" sanitize_tests
 fi
