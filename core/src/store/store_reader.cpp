@@ -143,6 +143,26 @@ GazeSample read_sample(const Statement& s) {
   return g;
 }
 
+// Samples come back in device-time order, which the analysis relies on. A
+// damaged time index makes SQLite return rows out of order (it trusts the
+// index), so every sample reader checks the order it promises.
+class TimeOrder {
+ public:
+  explicit TimeOrder(std::int64_t session_id) : session_id_(session_id) {}
+  void check(TimeUs t, std::int64_t index) {
+    if (t < previous_) {
+      throw InputError(
+          "session " + std::to_string(session_id_) + ": sample " + std::to_string(index) +
+          " is out of time order (a damaged index; \"persuade store info --check full\" finds it)");
+    }
+    previous_ = t;
+  }
+
+ private:
+  std::int64_t session_id_;
+  TimeUs previous_ = INT64_MIN;
+};
+
 constexpr const char* kSampleQuery =
     "SELECT idx, device_time_us, host_time_us, raw_x, raw_y, x_px, y_px, pupil, flags FROM sample "
     "WHERE session_id = ? AND device_time_us >= ? AND device_time_us < ? "
@@ -258,7 +278,9 @@ GazeTrace StoreReader::samples(std::int64_t session_id, TimeUs from_us, TimeUs t
     Statement s(impl_->db, kSampleQuery);
     s.bind_all(session_id, from_us, to_us);
     GazeTrace trace;
+    TimeOrder order(session_id);
     while (s.step()) {
+      order.check(s.column_int(1), s.column_int(0));
       const bool valid = (static_cast<std::uint32_t>(s.column_int(8)) & kSampleValid) != 0;
       trace.push_back(s.column_int(1), valid ? s.column_double(5) : kNaN,
                       valid ? s.column_double(6) : kNaN, s.column_double(7), valid);
@@ -273,7 +295,11 @@ std::vector<GazeSample> StoreReader::raw_samples(std::int64_t session_id, TimeUs
     Statement s(impl_->db, kSampleQuery);
     s.bind_all(session_id, from_us, to_us);
     std::vector<GazeSample> out;
-    while (s.step()) out.push_back(read_sample(s));
+    TimeOrder order(session_id);
+    while (s.step()) {
+      out.push_back(read_sample(s));
+      order.check(out.back().device_time_us, out.back().index);
+    }
     return out;
   });
 }
@@ -283,7 +309,12 @@ void StoreReader::for_each_sample(std::int64_t session_id, TimeUs from_us, TimeU
   impl_->guarded([&] {
     Statement s(impl_->db, kSampleQuery);
     s.bind_all(session_id, from_us, to_us);
-    while (s.step()) visit(read_sample(s));
+    TimeOrder order(session_id);
+    while (s.step()) {
+      const GazeSample g = read_sample(s);
+      order.check(g.device_time_us, g.index);
+      visit(g);
+    }
   });
 }
 
