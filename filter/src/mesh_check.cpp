@@ -52,19 +52,23 @@ MeshDiagnostics diagnose_mesh(const Mesh& mesh) {
     const Eigen::Vector3d b = mesh.V.row(mesh.F(f, 1));
     const Eigen::Vector3d c = mesh.V.row(mesh.F(f, 2));
     if (0.5 * (b - a).cross(c - a).norm() <= area_floor) ++d.zero_area_faces;
+    d.signed_volume += a.dot(b.cross(c)) / 6;
     for (int k = 0; k < 3; ++k) {
       const auto i = static_cast<std::uint32_t>(mesh.F(f, k));
       const auto j = static_cast<std::uint32_t>(mesh.F(f, (k + 1) % 3));
       used[i] = 1;
-      edges.push_back((std::uint64_t{std::min(i, j)} << 32) | std::max(i, j));
+      // The undirected edge, then its direction in the lowest bit.
+      edges.push_back((std::uint64_t{std::min(i, j)} << 33) | (std::uint64_t{std::max(i, j)} << 1) |
+                      (i > j ? 1u : 0u));
     }
   }
   d.isolated_vertices = std::count(used.begin(), used.end(), 0);
   std::sort(edges.begin(), edges.end());
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    while (j < edges.size() && edges[j] >> 1 == edges[i] >> 1) ++j;
     if (j - i == 1) ++d.boundary_edges;
+    if (j - i == 2 && edges[i] == edges[i + 1]) ++d.inconsistent_edges;
     if (j - i >= 3) ++d.non_manifold_edges;
     i = j;
   }

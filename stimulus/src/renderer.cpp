@@ -10,6 +10,7 @@
 #include "gl.hpp"
 #include "persuade/core/error.hpp"
 #include "persuade/core/text.hpp"
+#include "persuade/filter/mesh_check.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
 
 namespace persuade::stimulus {
@@ -128,7 +129,7 @@ struct GpuMesh {
   Vec3 center;
   double radius = 0;
   double diagonal = 0;
-  bool closed_outward = false;  // see closed_and_outward
+  bool closed_outward = false;             // MeshDiagnostics::closed_and_outward
   std::vector<VertexCurvature> curvature;  // computed on first contour render
 };
 
@@ -232,44 +233,12 @@ void choose_clip_planes(const CameraSpec& camera, const Vec3& center, double rad
   near_z = camera.near_plane ? *camera.near_plane : std::max((d - r) * 0.99, far_z * 1e-4);
 }
 
-// True when every edge is shared by exactly two faces that traverse it in
-// opposite directions (closed and consistently oriented) and the enclosed
-// signed volume is positive (counter-clockwise seen from outside: GL's
-// front faces). Then every ray from outside that hits the surface meets a
-// front face first, so culling back faces changes only pixels whose centre
-// lies exactly on a contour edge (a fill-rule tie between the two faces; a
-// few per image), while it halves the triangles llvmpipe rasterises
-// (docs/performance.md, rendering).
-bool closed_and_outward(const filter::Mesh& mesh) {
-  const Eigen::Index faces = mesh.face_count();
-  if (faces == 0) return false;
-  std::vector<std::uint64_t> edges;
-  edges.reserve(std::size_t(faces) * 3);
-  double volume6 = 0;
-  const auto key = [](int from, int to) {
-    return (std::uint64_t(std::uint32_t(from)) << 32) | std::uint32_t(to);
-  };
-  for (Eigen::Index f = 0; f < faces; ++f) {
-    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
-    if (a == b || b == c || a == c) return false;
-    const Eigen::Vector3d pa = mesh.V.row(a), pb = mesh.V.row(b), pc = mesh.V.row(c);
-    volume6 += pa.dot(pb.cross(pc));
-    edges.push_back(key(a, b));
-    edges.push_back(key(b, c));
-    edges.push_back(key(c, a));
-  }
-  std::sort(edges.begin(), edges.end());
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
-  for (const std::uint64_t e : edges) {
-    const std::uint64_t reverse = (e << 32) | (e >> 32);
-    if (!std::binary_search(edges.begin(), edges.end(), reverse)) return false;
-  }
-  return volume6 > 0;
-}
-
 // Back faces are culled only when that cannot change the image: a closed,
-// outward mesh (above) wholly beyond the near plane, so every view ray
-// starts outside it.
+// outward mesh (MeshDiagnostics::closed_and_outward) wholly beyond the near
+// plane, so every view ray starts outside it. Culling then changes only
+// pixels whose centre lies exactly on a contour edge (a fill-rule tie
+// between the two faces; a few per image), while it halves the triangles
+// llvmpipe rasterises (docs/rendering.md, "Performance").
 void set_face_culling(const GpuMesh& g, const CameraSpec& camera, double near_z) {
   const double d = dot(g.center - camera.eye, view_forward(camera));
   if (g.closed_outward && near_z <= d - g.radius) {
@@ -430,7 +399,6 @@ int Renderer::upload(const filter::Mesh& mesh) {
   g->mesh = mesh;
   bounding_sphere(mesh.V, g->center, g->radius);
   g->diagonal = 2.0 * g->radius;
-  g->closed_outward = closed_and_outward(mesh);
   g->vao.reset(gl::gen_vertex_array());
   g->positions.reset(gl::gen_buffer());
   g->normals.reset(gl::gen_buffer());
@@ -462,6 +430,7 @@ int Renderer::upload(const filter::Mesh& mesh) {
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(GLuint)), indices.data(),
                GL_STATIC_DRAW);
   g->index_count = GLsizei(indices.size());
+  g->closed_outward = filter::diagnose_mesh(mesh).closed_and_outward();  // indices checked above
   glDisableVertexAttribArray(2);
   glDisableVertexAttribArray(3);
   glBindVertexArray(0);
@@ -480,7 +449,7 @@ RenderResult Renderer::render(int mesh_handle, const RenderOptions& options,
 }
 
 std::vector<float> Renderer::render_vertex_values(int mesh_handle, const RenderOptions& options,
-                                                 std::span<const float> values) {
+                                                  std::span<const float> values) {
   if (mesh_handle < 0 || std::size_t(mesh_handle) >= impl_->meshes.size()) {
     throw RunError("render: invalid mesh handle " + std::to_string(mesh_handle));
   }

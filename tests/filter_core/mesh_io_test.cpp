@@ -319,6 +319,34 @@ TEST(MeshCheck, ProceduralSphereIsClosedAndManifold) {
   EXPECT_EQ(d.zero_area_faces + d.isolated_vertices + d.boundary_edges + d.non_manifold_edges, 0);
 }
 
+TEST(MeshCheck, OrientationAndVolumeTellClosedOutwardMeshesApart) {
+  Mesh sphere = icosphere(3);
+  const MeshDiagnostics outward = diagnose_mesh(sphere);
+  EXPECT_EQ(outward.inconsistent_edges, 0);
+  // An icosphere is inscribed in the unit sphere: a little under 4/3 pi.
+  EXPECT_GT(outward.signed_volume, 0.95 * 4.0 / 3.0 * M_PI);
+  EXPECT_LT(outward.signed_volume, 4.0 / 3.0 * M_PI);
+  EXPECT_TRUE(outward.closed_and_outward());
+
+  Mesh one_flipped = sphere;
+  std::swap(one_flipped.F(0, 1), one_flipped.F(0, 2));
+  const MeshDiagnostics flipped = diagnose_mesh(one_flipped);
+  EXPECT_EQ(flipped.inconsistent_edges, 3);
+  EXPECT_FALSE(flipped.closed_and_outward());
+
+  Mesh inward = sphere;
+  inward.F.col(1).swap(inward.F.col(2));
+  const MeshDiagnostics in = diagnose_mesh(inward);
+  EXPECT_EQ(in.inconsistent_edges, 0);
+  EXPECT_NEAR(in.signed_volume, -outward.signed_volume, 1e-12);
+  EXPECT_FALSE(in.closed_and_outward());
+
+  Mesh open = sphere;
+  open.F.conservativeResize(open.F.rows() - 1, 3);
+  EXPECT_EQ(diagnose_mesh(open).boundary_edges, 3);
+  EXPECT_FALSE(diagnose_mesh(open).closed_and_outward());
+}
+
 // ---- the shared meshes -------------------------------------------------------
 
 TEST(SharedMeshes, IgeaTriangleStripsBecomeAClosedSurfaceOfFaces) {

@@ -9,7 +9,8 @@
 //     nothing to normals, cotangent weights or vertex areas), isolated
 //     vertices (normal 0, mean curvature 0), boundary and non-manifold edges
 //     (the cotangent Laplacian is a sum over triangles and stays defined).
-// Callers that need a closed manifold (none in persuade) check the counts.
+// Callers that need a closed manifold check the counts (the renderer culls
+// back faces only of closed_and_outward() meshes).
 #include <cstdint>
 #include <string>
 
@@ -28,6 +29,20 @@ struct MeshDiagnostics {
   std::int64_t boundary_edges = 0;
   /// Edges used by three or more faces.
   std::int64_t non_manifold_edges = 0;
+  /// Edges of two faces that traverse them in the same direction (the
+  /// faces' orientations disagree).
+  std::int64_t inconsistent_edges = 0;
+  /// Sum over faces of a . (b x c) / 6: the enclosed volume of a closed,
+  /// consistently oriented mesh, positive when its faces are counter-clockwise
+  /// seen from outside.
+  double signed_volume = 0;
+
+  /// Closed, consistently oriented, positive volume: seen from outside,
+  /// every ray that hits it meets a counter-clockwise (front) face first.
+  bool closed_and_outward() const {
+    return boundary_edges == 0 && non_manifold_edges == 0 && inconsistent_edges == 0 &&
+           signed_volume > 0;
+  }
 };
 
 /// Throws InputError "<source>: ..." naming the first problem found (see the
