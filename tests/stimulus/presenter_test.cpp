@@ -80,7 +80,8 @@ TEST(DroppedFrames, IntervalRuleCountsRoundedMissedFrames) {
 }
 
 TEST(Presenter, ThreeTrialsWithSyntheticClicksAndVirtualPhotodiode) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   SteadyClock clock;
   ScriptedSubject subject;
   persuade::testing::TempDir dir;
@@ -191,7 +192,8 @@ struct StallCase {
 class StallTest : public ::testing::TestWithParam<StallCase> {};
 
 TEST_P(StallTest, InjectedStallIsReportedAsTheMissedFrames) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   // 60 Hz pacing on a deterministic clock; every frame costs 1 ms after its
   // flip. A stall of S ms after frame k ends at g_k + 1 + S ms; the next
   // flip waits for the first deadline after that. 50 ms: deadlines k+1..k+3
@@ -226,7 +228,8 @@ INSTANTIATE_TEST_SUITE_P(Presenter, StallTest,
                                            StallCase{30'000, 1}));
 
 TEST(Presenter, CalibrationTargetWaitsForClickAtCursor) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   SteadyClock clock;
   ScriptedSubject subject;
   Presenter presenter(test_config(), clock, &subject);

@@ -318,8 +318,8 @@ TEST(Backends, GlfwWithoutDisplayFailsWithOneLineMessage) {
 
 TEST(Backends, GlfwAndEglImagesAgreeWithinOneLsb) {
   // Starts a private Xvfb when there is no display, like the presenter tests.
-  if (!persuade::testing::ensure_x_display())
-    GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(persuade::testing::ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   RenderOptions options;
   options.camera = CameraSpec::parse("eye=2,1.5,3;target=0,0,0;up=0,1,0;fov=35;size=160x120");
   const auto torus = make_torus(1.0, 0.35, 96, 48);

@@ -57,7 +57,8 @@ struct Script {
 };
 
 TEST(RegionSelector, BrushDragSelectsTheVisibleVerticesUnderTheSweptDisc) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   const filter::Mesh mesh = filter::icosphere(5);  // 10242 vertices
   RegionSelectorOptions options;
   options.camera = CameraSpec::parse(kCamera);
@@ -107,7 +108,8 @@ TEST(RegionSelector, BrushDragSelectsTheVisibleVerticesUnderTheSweptDisc) {
 }
 
 TEST(RegionSelector, SphereToolCentresTheBallOnTheClickedSurfacePoint) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   const filter::Mesh mesh = filter::icosphere(4);
   RegionSelectorOptions options;
   options.camera = CameraSpec::parse("eye=0,0,3;target=0,0,0;up=0,1,0;fov=40;size=320x240");
@@ -140,7 +142,8 @@ TEST(RegionSelector, SphereToolCentresTheBallOnTheClickedSurfacePoint) {
 }
 
 TEST(RegionSelector, EscapeQuitsWithoutSaving) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   RegionSelectorOptions options;
   options.camera = CameraSpec::parse(kCamera);
   Script script;
@@ -150,7 +153,8 @@ TEST(RegionSelector, EscapeQuitsWithoutSaving) {
 }
 
 TEST(RegionSelector, CameraThatSeesNothingIsBadInput) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   RegionSelectorOptions options;
   options.camera = CameraSpec::parse("eye=0,0,4;target=8,0,4;up=0,1,0;fov=20;size=64x64");
   try {
@@ -164,7 +168,8 @@ TEST(RegionSelector, CameraThatSeesNothingIsBadInput) {
 // The command as a user runs it: a click with the circle brush, Enter; the
 // region file then feeds `persuade filter`.
 TEST(SelectCommand, ScriptedClickWritesARegionFileThatFilterReads) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   persuade::testing::TempDir dir;
   filter::write_mesh(dir / "ball.ply", filter::icosphere(4));
   persuade::testing::CommandResult select;
@@ -211,7 +216,8 @@ TEST(SelectCommand, ScriptedClickWritesARegionFileThatFilterReads) {
 }
 
 TEST(SelectCommand, EscapeWritesNothingAndExitsOne) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   persuade::testing::TempDir dir;
   filter::write_mesh(dir / "ball.ply", filter::icosphere(2));
   persuade::testing::CommandResult select;
@@ -250,7 +256,8 @@ TEST(SelectCommand, NoDisplayIsAOneLineError) {
 }
 
 TEST(SelectCommand, CameraThatSeesNothingNamesTheMeshAndWritesNothing) {
-  if (!ensure_x_display()) GTEST_SKIP() << "no X display and Xvfb could not be started";
+  ASSERT_TRUE(ensure_x_display())
+      << "no X display and Xvfb could not be started (scripts/deps.sh installs xvfb)";
   persuade::testing::TempDir dir;
   filter::write_mesh(dir / "ball.ply", filter::icosphere(2));
   const auto r = persuade::testing::run_persuade(
