@@ -1,9 +1,11 @@
 #include "persuade/filter/distance_field.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
-#include <queue>
 
 #include "persuade/core/error.hpp"
 
@@ -35,6 +37,69 @@ double triangle_update(const Point& a, double ta, const Point& b, double tb, con
   if (!(s > 0 && s < 1)) return kInf;
   return ta + s * delta + std::sqrt(std::max(0.0, s * s * ee - 2 * s * eq + qq));
 }
+
+// Monotone priority queue (a radix heap) for the Dijkstra order: keys never
+// fall below the last one popped, so an entry goes to the bucket of the
+// highest bit in which its key differs from that last key, and only the
+// lowest non-empty bucket is ever sorted out. Against std::priority_queue
+// this appends to short vectors instead of sifting through a 30 MB heap
+// (the binary heap was most of the field's time at 650 K vertices). Keys are
+// the bit patterns of non-negative doubles, whose order they share. An
+// update below the last key (possible from an obtuse triangle) is queued at
+// the last key, where the binary heap would also have popped it next; the
+// entry keeps its real value for the caller.
+class MonotoneQueue {
+ public:
+  struct Entry {
+    double value;
+    int vertex;
+  };
+
+  bool empty() const { return size_ == 0; }
+
+  void push(double value, int vertex) {
+    const std::uint64_t key = bits(std::max(value, last_value_));
+    buckets_[bucket_of(key)].push_back(Entry{value, vertex});
+    ++size_;
+  }
+
+  Entry pop() {
+    if (buckets_[0].empty()) refill_lowest();
+    const Entry e = buckets_[0].back();
+    buckets_[0].pop_back();
+    --size_;
+    return e;
+  }
+
+ private:
+  static std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  }
+  std::size_t bucket_of(std::uint64_t key) const {
+    return key == last_ ? 0 : static_cast<std::size_t>(64 - std::countl_zero(key ^ last_));
+  }
+  // Entries outside bucket 0 were queued above the last key, so their key
+  // is their value's bit pattern.
+  void refill_lowest() {
+    std::size_t i = 1;
+    while (buckets_[i].empty()) ++i;
+    std::vector<Entry>& from = buckets_[i];
+    const auto lowest = std::min_element(from.begin(), from.end(), [](auto& a, auto& b) {
+      return a.value < b.value;
+    });
+    last_value_ = lowest->value;
+    last_ = bits(last_value_);
+    for (const Entry& e : from) buckets_[bucket_of(bits(e.value))].push_back(e);
+    from.clear();
+  }
+
+  std::array<std::vector<Entry>, 65> buckets_;
+  std::uint64_t last_ = 0;
+  double last_value_ = 0;
+  std::size_t size_ = 0;
+};
 
 std::string region_label(const std::vector<std::string>& labels, std::size_t k) {
   return k < labels.size() ? "ROI '" + labels[k] + "'" : "ROI " + std::to_string(k + 1);
@@ -93,31 +158,31 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
   // Dijkstra order with fast-marching updates, each side on its own.
   std::vector<std::uint8_t> done(static_cast<std::size_t>(n), 0);
   const auto propagate = [&](std::uint8_t side, double limit) {
-    using Entry = std::pair<double, int>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
+    MonotoneQueue queue;
     for (int v = 0; v < n; ++v) {
-      if (at(inside, v) == side && std::isfinite(at(t, v))) heap.emplace(at(t, v), v);
+      if (at(inside, v) == side && std::isfinite(at(t, v))) queue.push(at(t, v), v);
     }
-    while (!heap.empty()) {
-      const auto [tu, u] = heap.top();
-      heap.pop();
-      if (at(done, u) || tu > at(t, u)) continue;
+    while (!queue.empty()) {
+      const auto [tu, u] = queue.pop();
+      // Stale: u was finished, or improved after this entry was queued.
+      if (at(done, u) || tu != at(t, u)) continue;
       at(done, u) = 1;
+      const Point pu = pos(u);
       for (const int f : around_.faces(u)) {
+        const int* corner = mesh_.F.data() + 3 * static_cast<std::ptrdiff_t>(f);
         for (int k = 0; k < 3; ++k) {
-          const int w = mesh_.F(f, k);
+          const int w = corner[k];
           if (w == u || at(done, w) || at(inside, w) != side) continue;
-          int x = 0;
-          for (int m = 0; m < 3; ++m) {
-            if (mesh_.F(f, m) != u && mesh_.F(f, m) != w) x = mesh_.F(f, m);
-          }
-          double candidate = tu + (pos(w) - pos(u)).norm();
+          // x: the face's third corner.
+          const int x = corner[0] + corner[1] + corner[2] - u - w;
+          const Point pw = pos(w);
+          double candidate = tu + (pw - pu).norm();
           if (at(done, x) && at(inside, x) == side) {
-            candidate = std::min(candidate, triangle_update(pos(u), tu, pos(x), at(t, x), pos(w)));
+            candidate = std::min(candidate, triangle_update(pu, tu, pos(x), at(t, x), pw));
           }
           if (candidate < at(t, w) && candidate <= limit) {
             at(t, w) = candidate;
-            heap.emplace(candidate, w);
+            queue.push(candidate, w);
           }
         }
       }
