@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "fast_exp.hpp"
 #include "persuade/filter/mesh_check.hpp"
@@ -195,12 +196,16 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   x_.assign(global_.size() + 1, static_cast<float>(far));
   y_.assign(global_.size() + 1, 0.0f);
   z_.assign(global_.size() + 1, 0.0f);
-  for (auto* n : {&nx_, &ny_, &nz_}) n->resize(global_.size());
+  normals_.resize(3 * set_size);
 }
 
 void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& N,
                                           Eigen::VectorXd& d) {
   const auto locals = static_cast<Eigen::Index>(global_.size());
+  const auto set_size = static_cast<Eigen::Index>(vertices_.size());
+  if (N.rows() != set_size) {
+    throw std::invalid_argument("BilateralDisplacementSolver: one normal per vertex of the set");
+  }
   double moved2 = 0;
 #pragma omp parallel for reduction(max : moved2)
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
@@ -213,9 +218,12 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
     x_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 0) - origin_[0]);
     y_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 1) - origin_[1]);
     z_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 2) - origin_[2]);
-    nx_[static_cast<std::size_t>(l)] = static_cast<float>(N(v, 0));
-    ny_[static_cast<std::size_t>(l)] = static_cast<float>(N(v, 1));
-    nz_[static_cast<std::size_t>(l)] = static_cast<float>(N(v, 2));
+  }
+  // Normals in processing order, so the kernel loop reads them in sequence.
+#pragma omp parallel for
+  for (Eigen::Index i = 0; i < set_size; ++i) {
+    const Eigen::Index k = set_order_[static_cast<std::size_t>(i)];
+    for (int c = 0; c < 3; ++c) normals_[static_cast<std::size_t>(3 * i + c)] = static_cast<float>(N(k, c));
   }
   const float two_sc = static_cast<float>(2.0 * sigma_c_);
   const KernelArgs args{x_.data(),
@@ -238,7 +246,7 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
         // the set's arrays in vertex order cost a cache miss each, ~20 % of
         // the kernel's time at 650 K vertices.
         const auto self = static_cast<std::size_t>(self_at_[first + i]);
-        const float n[3] = {nx_[self], ny_[self], nz_[self]};
+        const float* n = &normals_[3 * (first + i)];
         const int begin = block.offsets[i];
         const int size = block.offsets[i + 1] - begin;
         scratch.fit(static_cast<std::size_t>(size));

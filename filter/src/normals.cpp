@@ -27,14 +27,6 @@ Eigen::VectorXd face_areas(const Vertices& V, const Faces& F) {
 
 namespace {
 
-// Twice the area times the unit normal: area weighting for free.
-Eigen::RowVector3d face_cross(const Vertices& V, const Faces& F, Eigen::Index f) {
-  const Eigen::Vector3d a = V.row(F(f, 0));
-  return (Eigen::Vector3d(V.row(F(f, 1))) - a)
-      .cross(Eigen::Vector3d(V.row(F(f, 2))) - a)
-      .transpose();
-}
-
 void normalise_row(RowVectors3& N, Eigen::Index v) {
   const double length = N.row(v).norm();
   if (length > 0)

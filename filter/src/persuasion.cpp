@@ -15,9 +15,30 @@ namespace {
 constexpr double kZeroAreaFraction = 1e-14;  // × bbox diagonal², as mesh_check
 constexpr int kDampingHalvings = 6;
 
-Eigen::RowVector3d face_cross(const Vertices& V, const Faces& F, int f) {
-  const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-  return (b - a).cross(c - a);
+// The faces around each involved vertex as positions in `faces` (the faces
+// touching an involved vertex, ascending), so that each vertex sums its
+// faces' cross products in ascending face order, as vertex_normals does.
+PerVertexLists<int> faces_around_involved(const Faces& F, const std::vector<int>& faces,
+                                          const std::vector<int>& involved, Eigen::Index n) {
+  std::vector<int> position(static_cast<std::size_t>(n), -1);
+  for (std::size_t k = 0; k < involved.size(); ++k)
+    position[static_cast<std::size_t>(involved[k])] = static_cast<int>(k);
+  PerVertexLists<int> around;
+  around.offsets.assign(involved.size() + 1, 0);
+  for (const int f : faces)
+    for (int c = 0; c < 3; ++c) {
+      const int k = position[static_cast<std::size_t>(F(f, c))];
+      if (k >= 0) ++around.offsets[static_cast<std::size_t>(k) + 1];
+    }
+  for (std::size_t k = 0; k < involved.size(); ++k) around.offsets[k + 1] += around.offsets[k];
+  around.indices.resize(static_cast<std::size_t>(around.offsets.back()));
+  std::vector<int> fill(around.offsets.begin(), around.offsets.end() - 1);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const int k = position[static_cast<std::size_t>(F(faces[i], c))];
+      if (k >= 0) around.indices[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = static_cast<int>(i);
+    }
+  return around;
 }
 
 // λ+ times the raw computed map over its inner plateau (dist < r/2), so the
@@ -133,7 +154,8 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
   for (std::int64_t i = 0; i < face_count; ++i) {
     input_face_normals_.row(i) = face_cross(mesh.V, mesh.F, faces_[static_cast<std::size_t>(i)]);
   }
-  around_ = vertex_faces(mesh.F, n);
+  crosses_ = input_face_normals_;
+  around_ = faces_around_involved(mesh.F, faces_, involved_, n);
   const double diagonal = bounding_box_diagonal(mesh.V);
   min_area_ = kZeroAreaFraction * diagonal * diagonal;
   solver_ = std::make_unique<BilateralDisplacementSolver>(mesh.V, involved_, options_.bilateral);
@@ -141,15 +163,35 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
 
 PersuasionFilter::~PersuasionFilter() = default;
 
-std::int64_t PersuasionFilter::count_degenerate(const Vertices& V,
-                                                std::vector<int>* bad_faces) const {
+void PersuasionFilter::update_crosses(const Vertices& V) {
+  const auto n = static_cast<std::int64_t>(faces_.size());
+#pragma omp parallel for
+  for (std::int64_t i = 0; i < n; ++i)
+    crosses_.row(i) = face_cross(V, mesh_.F, faces_[static_cast<std::size_t>(i)]);
+}
+
+RowVectors3 PersuasionFilter::involved_normals() const {
+  const auto count = static_cast<Eigen::Index>(involved_.size());
+  RowVectors3 N(count, 3);
+#pragma omp parallel for
+  for (Eigen::Index k = 0; k < count; ++k) {
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    for (const int i : around_.list(k)) sum += crosses_.row(i);
+    const double length = sum.norm();
+    N.row(k) = length > 0 ? Eigen::RowVector3d(sum / length) : Eigen::RowVector3d::Zero();
+  }
+  return N;
+}
+
+std::int64_t PersuasionFilter::count_degenerate(const Vertices& V, std::vector<int>* bad_faces) {
+  update_crosses(V);
   const auto n = static_cast<std::int64_t>(faces_.size());
   std::vector<char> bad(static_cast<std::size_t>(n), 0);
   std::int64_t count = 0;
 #pragma omp parallel for reduction(+ : count)
   for (std::int64_t i = 0; i < n; ++i) {
-    const Eigen::RowVector3d c = face_cross(V, mesh_.F, faces_[static_cast<std::size_t>(i)]);
-    const bool degenerate = 0.5 * c.norm() <= min_area_ || c.dot(input_face_normals_.row(i)) <= 0;
+    const bool degenerate = 0.5 * crosses_.row(i).norm() <= min_area_ ||
+                            crosses_.row(i).dot(input_face_normals_.row(i)) <= 0;
     bad[static_cast<std::size_t>(i)] = degenerate;
     count += degenerate;
   }
@@ -163,7 +205,12 @@ std::int64_t PersuasionFilter::count_degenerate(const Vertices& V,
 }
 
 IterationReport PersuasionFilter::step(Vertices& V) {
-  const RowVectors3 normals = vertex_normals(V, mesh_.F, around_);
+  update_crosses(V);
+  return advance(V);
+}
+
+IterationReport PersuasionFilter::advance(Vertices& V) {
+  const RowVectors3 normals = involved_normals();
   solver_->compute(V, normals, d_);
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> delta(
       static_cast<Eigen::Index>(involved_.size()), 3);
@@ -172,7 +219,7 @@ IterationReport PersuasionFilter::step(Vertices& V) {
 #pragma omp parallel for reduction(max : max_step)
   for (Eigen::Index k = 0; k < count; ++k) {
     const int v = involved_[static_cast<std::size_t>(k)];
-    delta.row(k) = -delta_c_[v] * d_[k] * normals.row(v);
+    delta.row(k) = -delta_c_[v] * d_[k] * normals.row(k);
     V.row(v) += delta.row(k);
     max_step = std::max(max_step, delta.row(k).norm());
   }
@@ -208,8 +255,12 @@ IterationReport PersuasionFilter::step(Vertices& V) {
 
 Vertices PersuasionFilter::run(std::vector<IterationReport>* reports) {
   Vertices V = mesh_.V;
+  crosses_ = input_face_normals_;
   for (int i = 0; i < options_.iterations; ++i) {
-    const IterationReport r = step(V);
+    // Each iteration ends by forming the face cross products at the
+    // positions it leaves (the degenerate-triangle check), which are the
+    // next iteration's: no need to form them again as step() must.
+    const IterationReport r = advance(V);
     if (reports) reports->push_back(r);
   }
   return V;

@@ -68,7 +68,7 @@ TEST(Bilateral, SolverOnASubsetMatchesTheReferenceAfterItsListsAreRebuilt) {
   const BilateralParams params{0.03, 0};
   BilateralDisplacementSolver solver(mesh.V, subset, params);
   Eigen::VectorXd fast;
-  solver.compute(mesh.V, vertex_normals(mesh), fast);
+  solver.compute(mesh.V, vertex_normals(mesh)(subset, Eigen::all), fast);
   EXPECT_LT((fast - bilateral_displacement_reference(mesh.V, vertex_normals(mesh), subset, params))
                 .cwiseAbs()
                 .maxCoeff(),
@@ -77,7 +77,7 @@ TEST(Bilateral, SolverOnASubsetMatchesTheReferenceAfterItsListsAreRebuilt) {
     mesh.V.row(v) *= 1.0 + 0.004 * std::sin(5.0 * static_cast<double>(v));  // up to 0.13 σ_c
   }
   const RowVectors3 normals = vertex_normals(mesh);
-  solver.compute(mesh.V, normals, fast);
+  solver.compute(mesh.V, normals(subset, Eigen::all), fast);
   EXPECT_EQ(solver.builds(), 2);
   const Eigen::VectorXd reference =
       bilateral_displacement_reference(mesh.V, normals, subset, params);

@@ -56,8 +56,10 @@ class BilateralDisplacementSolver {
                               BilateralParams params = {});
 
   /// d for vertices[k] in d[k] (resized to the set's size).
-  ///   V  #V by 3 current positions; N  #V by 3 unit vertex normals
-  /// Only the rows of the set and their neighbours are read.
+  ///   V  #V by 3 current positions; only the rows of the set and their
+  ///      neighbours are read
+  ///   N  #set by 3: row k the unit normal of vertices[k]
+  /// Throws std::invalid_argument when N does not have one row per vertex of the set.
   void compute(const Vertices& V, const RowVectors3& N, Eigen::VectorXd& d);
 
   double sigma_c() const { return sigma_c_; }
@@ -88,7 +90,7 @@ class BilateralDisplacementSolver {
   std::vector<int> self_at_;      // processing position -> local index
   Vertices built_at_;             // V when the lists were built (#V by 3)
   std::vector<float> x_, y_, z_;  // current local positions relative to origin_
-  std::vector<float> nx_, ny_, nz_;  // current normals, local order
+  std::vector<float> normals_;    // current normals, 3 per set vertex, processing order
   Eigen::RowVector3d origin_;
   int builds_ = 0;
 };

@@ -20,6 +20,13 @@ using RowVectors3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 ///   returns  #F by 3; a zero-area face gets (0, 0, 0)
 RowVectors3 face_normals(const Vertices& V, const Faces& F);
 
+/// (b − a) × (c − a) for face f = (a, b, c): twice its area times its unit
+/// normal (the area weighting of vertex normals comes for free).
+inline Eigen::RowVector3d face_cross(const Vertices& V, const Faces& F, Eigen::Index f) {
+  const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+  return (b - a).cross(c - a);
+}
+
 /// Face areas.
 ///   returns  #F, in squared length units of V
 Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);

@@ -94,15 +94,22 @@ class PersuasionFilter {
   double sigma_c() const { return solver_->sigma_c(); }
 
  private:
-  std::int64_t count_degenerate(const Vertices& V, std::vector<int>* bad_faces) const;
+  // The iteration proper; crosses_ must hold the face cross products at V.
+  IterationReport advance(Vertices& V);
+  void update_crosses(const Vertices& V);
+  RowVectors3 involved_normals() const;
+  // Also leaves crosses_ at V.
+  std::int64_t count_degenerate(const Vertices& V, std::vector<int>* bad_faces);
 
   const Mesh& mesh_;
   PersuasionOptions options_;
   Eigen::VectorXd delta_c_;
   std::vector<int> involved_;
   std::vector<int> faces_;  // faces touching an involved vertex
-  VertexFaces around_;      // for the per-iteration vertex normals
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> input_face_normals_;  // of faces_
+  // Per involved vertex (involved_ order), its faces as positions in faces_.
+  PerVertexLists<int> around_;
+  RowVectors3 input_face_normals_;  // cross products of faces_ at mesh.V
+  RowVectors3 crosses_;             // cross products of faces_ at the current V
   double min_area_ = 0;
   double gaussian_sigma_ = 0;
   std::unique_ptr<BilateralDisplacementSolver> solver_;
