@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "fast_exp.hpp"
+#include "persuade/filter/detail/candidate_scan.hpp"
 #include "persuade/filter/mesh_check.hpp"
 #include "persuade/filter/neighbors.hpp"
 
@@ -137,11 +138,13 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   self_at_.resize(set_size);
   for (std::size_t i = 0; i < set_size; ++i)
     self_at_[i] = local_of_set_[static_cast<std::size_t>(set_order_[i])];
+  origin_ = Eigen::RowVector3d::Zero();
+  if (V.rows() > 0) origin_ = V.colwise().mean();
+  const detail::SortedPoints points(grid.sorted_xyz(), origin_);
   // One pass over the grid per block of kBlock set vertices (in cell order),
   // appending each list to the block's storage: no per-vertex allocation
-  // and no pass to count first. The distance test is branch-free (about a
-  // third of the tested points are kept, so a branch would mispredict).
-  const double reach2 = reach_ * reach_;
+  // and no pass to count first.
+  const auto reach2 = static_cast<float>(reach_ * reach_);
   const auto sentinel = static_cast<int>(global_.size());
   const std::size_t block_count = (set_size + kBlock - 1) / kBlock;
   blocks_.assign(block_count, CandidateBlock{});
@@ -162,18 +165,15 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
           static_cast<std::size_t>(per_vertex * 1.1 * static_cast<double>(len)));
       for (std::size_t i = 0; i < len; ++i) {
         const int self = self_at_[first + i];
-        const double* q = &xyz[3 * static_cast<std::size_t>(self)];
+        const double* qd = &xyz[3 * static_cast<std::size_t>(self)];
+        const auto s = static_cast<std::size_t>(self);
+        const float q[3] = {points.x[s], points.y[s], points.z[s]};
         std::size_t found = 0;
-        grid.for_each_candidate_range(q, reach_, [&](std::int64_t begin, std::int64_t end) {
+        grid.for_each_candidate_range(qd, reach_, [&](std::int64_t begin, std::int64_t end) {
           const auto range = static_cast<std::size_t>(end - begin);
-          if (scratch.size() < found + range) scratch.resize(2 * (found + range));
-          int* out = scratch.data();
-          for (std::int64_t t = begin; t < end; ++t) {
-            const double* p = &xyz[static_cast<std::size_t>(3 * t)];
-            const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-            out[found] = static_cast<int>(t);
-            found += static_cast<std::size_t>((dx * dx + dy * dy + dz * dz < reach2) & (t != self));
-          }
+          if (scratch.size() < found + range + 8) scratch.resize(2 * (found + range + 8));
+          found = detail::collect_candidates(points, static_cast<int>(begin), static_cast<int>(end),
+                                             q, reach2, self, scratch.data(), found);
         });
         // Ascending: ranges come in increasing cell order.
         block.candidates.insert(block.candidates.end(), scratch.begin(),
@@ -187,8 +187,6 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   }
   candidate_count_ = total;
   built_at_ = V;
-  origin_ = Eigen::RowVector3d::Zero();
-  if (V.rows() > 0) origin_ = V.colwise().mean();
   // The sentinel (local index #V): farther from every vertex than the
   // bounding box's diagonal plus the reach, and still small enough for
   // float squares.
@@ -223,7 +221,8 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
 #pragma omp parallel for
   for (Eigen::Index i = 0; i < set_size; ++i) {
     const Eigen::Index k = set_order_[static_cast<std::size_t>(i)];
-    for (int c = 0; c < 3; ++c) normals_[static_cast<std::size_t>(3 * i + c)] = static_cast<float>(N(k, c));
+    for (int c = 0; c < 3; ++c)
+      normals_[static_cast<std::size_t>(3 * i + c)] = static_cast<float>(N(k, c));
   }
   const float two_sc = static_cast<float>(2.0 * sigma_c_);
   const KernelArgs args{x_.data(),
@@ -250,9 +249,9 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
         const int begin = block.offsets[i];
         const int size = block.offsets[i + 1] - begin;
         scratch.fit(static_cast<std::size_t>(size));
-        d[set_order_[first + i]] = vertex_displacement(
-            args, static_cast<int>(self), n, block.candidates.data() + begin, size,
-            scratch.t.data(), scratch.h.data(), scratch.m.data());
+        d[set_order_[first + i]] =
+            vertex_displacement(args, static_cast<int>(self), n, block.candidates.data() + begin,
+                                size, scratch.t.data(), scratch.h.data(), scratch.m.data());
       }
     }
   }

@@ -86,9 +86,8 @@ class MonotoneQueue {
     std::size_t i = 1;
     while (buckets_[i].empty()) ++i;
     std::vector<Entry>& from = buckets_[i];
-    const auto lowest = std::min_element(from.begin(), from.end(), [](auto& a, auto& b) {
-      return a.value < b.value;
-    });
+    const auto lowest = std::min_element(from.begin(), from.end(),
+                                         [](auto& a, auto& b) { return a.value < b.value; });
     last_value_ = lowest->value;
     last_ = bits(last_value_);
     for (const Entry& e : from) buckets_[bucket_of(bits(e.value))].push_back(e);

@@ -36,7 +36,9 @@ PerVertexLists<int> faces_around_involved(const Faces& F, const std::vector<int>
   for (std::size_t i = 0; i < faces.size(); ++i)
     for (int c = 0; c < 3; ++c) {
       const int k = position[static_cast<std::size_t>(F(faces[i], c))];
-      if (k >= 0) around.indices[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = static_cast<int>(i);
+      if (k >= 0)
+        around.indices[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] =
+            static_cast<int>(i);
     }
   return around;
 }

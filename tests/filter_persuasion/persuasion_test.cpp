@@ -1,7 +1,10 @@
 #include "persuade/filter/persuasion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -9,6 +12,7 @@
 #include "persuade/filter/bilateral.hpp"
 #include "persuade/filter/computed_map.hpp"
 #include "persuade/filter/curvature.hpp"
+#include "persuade/filter/detail/candidate_scan.hpp"
 #include "persuade/filter/normals.hpp"
 #include "test_meshes.hpp"
 
@@ -275,6 +279,49 @@ TEST(Persuasion, ZeroAreaFacesAreRejected) {
                  "flat.ply: face 3 has zero area (2 zero-area faces); the persuasion "
                  "filter needs proper triangles");
   }
+}
+
+TEST(CandidateScan, TheVectorPathKeepsExactlyTheScalarPathsPointsInOrder) {
+  // Random points in a unit cube, queries among them and outside, ranges of
+  // every length mod 8 (the vector path's remainders) and with the query
+  // itself inside or outside the range.
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> xyz(3 * 1000);
+  for (double& c : xyz) c = unit(random);
+  const detail::SortedPoints points(xyz, Eigen::RowVector3d(0.1, -0.2, 0.3));
+  std::vector<int> fast(1100), slow(1100);
+  std::size_t kept = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int begin = trial % 37, end = 1000 - (trial * 7) % 29, self = (trial * 13) % 1000;
+    const float q[3] = {points.x[static_cast<std::size_t>(self)],
+                        points.y[static_cast<std::size_t>(self)] + 0.01f * (trial % 3),
+                        points.z[static_cast<std::size_t>(self)]};
+    const float reach2 = 0.05f + 0.01f * static_cast<float>(trial % 9);
+    const std::size_t a =
+        detail::collect_candidates(points, begin, end, q, reach2, self, fast.data(), 0);
+    const std::size_t b =
+        detail::collect_candidates_scalar(points, begin, end, q, reach2, self, slow.data(), 0);
+    ASSERT_EQ(a, b) << "trial " << trial;
+    EXPECT_TRUE(
+        std::equal(fast.begin(), fast.begin() + static_cast<std::ptrdiff_t>(a), slow.begin()))
+        << "trial " << trial;
+    EXPECT_TRUE(std::is_sorted(slow.begin(), slow.begin() + static_cast<std::ptrdiff_t>(b)));
+    EXPECT_EQ(std::find(slow.begin(), slow.begin() + static_cast<std::ptrdiff_t>(b), self),
+              slow.begin() + static_cast<std::ptrdiff_t>(b));
+    kept += a;
+  }
+  EXPECT_GT(kept, 200u * 5u);  // the tests kept points (~12 a trial), not only rejected them
+}
+
+TEST(Bilateral, NormalsMustComeOnePerVertexOfTheSet) {
+  const Mesh mesh = rippled_sphere(3);
+  const std::vector<int> subset{0, 5, 9};
+  BilateralDisplacementSolver solver(mesh.V, subset, {0.05, 0});
+  Eigen::VectorXd d;
+  EXPECT_THROW(solver.compute(mesh.V, vertex_normals(mesh), d), std::invalid_argument);
+  solver.compute(mesh.V, vertex_normals(mesh)(subset, Eigen::all), d);
+  EXPECT_EQ(d.size(), 3);
 }
 
 }  // namespace
