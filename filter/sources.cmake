@@ -18,6 +18,6 @@ list(APPEND FILTER_SOURCES src/saliency_common.cpp)
 list(APPEND FILTER_SOURCES src/saliency.cpp)
 list(APPEND FILTER_SOURCES src/saliency_reference.cpp)
 set_source_files_properties(src/saliency.cpp src/saliency_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-# The bilateral kernel needs -O3 for GCC to vectorise its omp-simd reductions (gathers, exp).
-set_source_files_properties(src/bilateral.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+# The bilateral kernel and its candidate scan need -O3 (GCC vectorises the omp-simd reductions, unrolls the scans).
+set_source_files_properties(src/bilateral.cpp src/candidate_scan.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 list(APPEND FILTER_SOURCES src/procedural_scenes.cpp)

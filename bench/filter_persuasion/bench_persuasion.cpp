@@ -94,7 +94,7 @@ BENCHMARK(BM_PersuadeMeshPipeline650K)
 void BM_BilateralFastOneIteration(benchmark::State& state) {
   const Scene& s = scene();
   const std::vector<int> set = s.field.involved_vertices();
-  const RowVectors3 normals = vertex_normals(s.mesh);
+  const RowVectors3 normals = vertex_normals(s.mesh)(set, Eigen::all);
   BilateralDisplacementSolver solver(s.mesh.V, set);
   Eigen::VectorXd d;
   for (auto _ : state) {
@@ -120,7 +120,7 @@ void BM_BilateralBaselineOneIteration(benchmark::State& state) {
   }
   BilateralDisplacementSolver solver(s.mesh.V, set, params);
   Eigen::VectorXd fast;
-  solver.compute(s.mesh.V, normals, fast);
+  solver.compute(s.mesh.V, normals(set, Eigen::all), fast);
   state.counters["max_abs_diff"] = (fast - reference).cwiseAbs().maxCoeff();
   state.counters["max_abs_d"] = reference.cwiseAbs().maxCoeff();
 }

@@ -6,6 +6,10 @@
 #include <numeric>
 #include <stdexcept>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "fast_exp.hpp"
 #include "persuade/filter/detail/candidate_scan.hpp"
 #include "persuade/filter/mesh_check.hpp"
@@ -41,9 +45,7 @@ struct Scratch {
 // One vertex's displacement from its candidates (local indices). Written so
 // that GCC vectorises both loops (gathers, then the exp).
 struct KernelArgs {
-  const float* x;
-  const float* y;
-  const float* z;
+  const float* xyzw;    // local positions, 4 floats each (x, y, z, 0)
   float radius2;        // (2σ_c)²
   float inv_2sc2;       // 1 / 2σ_c²
   float fixed_sigma_f;  // <= 0: per-vertex std-dev
@@ -52,12 +54,13 @@ struct KernelArgs {
 __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displacement(
     const KernelArgs& a, int self, const float n[3], const int* candidates, int count, float* bt,
     float* bh, float* bm) {
-  const float xi = a.x[self], yi = a.y[self], zi = a.z[self];
+  const float* pi = a.xyzw + 4 * self;
+  const float xi = pi[0], yi = pi[1], zi = pi[2];
   float inside = 0, sum_h = 0;
 #pragma omp simd reduction(+ : inside, sum_h)
   for (int k = 0; k < count; ++k) {
-    const int j = candidates[k];
-    const float dx = xi - a.x[j], dy = yi - a.y[j], dz = zi - a.z[j];
+    const float* pj = a.xyzw + 4 * candidates[k];
+    const float dx = xi - pj[0], dy = yi - pj[1], dz = zi - pj[2];
     const float t = dx * dx + dy * dy + dz * dz;
     const float h = n[0] * dx + n[1] * dy + n[2] * dz;
     const float m = t < a.radius2 ? 1.0f : 0.0f;
@@ -96,6 +99,148 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displac
     swh += w * bh[k];
   }
   return sw > 0 ? -swh / sw : 0.0f;
+}
+
+#if defined(__x86_64__)
+// The kernel hand-vectorised for AVX2, 8 candidates at a time (lists are
+// padded to a multiple of 8). Against the generic kernel above it
+//  - fetches each candidate's (x, y, z, 0) with one 16-byte load and
+//    transposes 8 of them in registers, instead of 24 scalar gathers;
+//  - forms the offsets' mean and variance in the same pass (E[h²] − mean²;
+//    the two-pass form is used when that cancels badly);
+//  - takes the weights unshifted, exp(e) with e ≤ 0, which is one pass
+//    fewer than shifting by the largest exponent. Only when every weight
+//    underflows (a tiny σ_f) does it hand the vertex to the generic kernel,
+//    which shifts.
+// Same exp polynomial as detail::fast_exp_nonpositive, operation for
+// operation.
+__attribute__((target("avx2"))) inline __m256 exp_nonpositive_avx2(__m256 x) {
+  x = _mm256_max_ps(x, _mm256_set1_ps(-87.0f));
+  const __m256i ni = _mm256_cvttps_epi32(
+      _mm256_sub_ps(_mm256_mul_ps(x, _mm256_set1_ps(1.44269504f)), _mm256_set1_ps(0.5f)));
+  const __m256 n = _mm256_cvtepi32_ps(ni);
+  const __m256 r = _mm256_add_ps(_mm256_sub_ps(x, _mm256_mul_ps(n, _mm256_set1_ps(0.693359375f))),
+                                 _mm256_mul_ps(n, _mm256_set1_ps(2.12194440e-4f)));
+  __m256 p = _mm256_set1_ps(1.9875691500e-4f);
+  for (const float c :
+       {1.3981999507e-3f, 8.3334519073e-3f, 4.1665795894e-2f, 1.6666665459e-1f, 5.0000001201e-1f})
+    p = _mm256_add_ps(_mm256_mul_ps(p, r), _mm256_set1_ps(c));
+  const __m256 y =
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(p, r), r), r), _mm256_set1_ps(1.0f));
+  const __m256i scale = _mm256_slli_epi32(_mm256_add_epi32(ni, _mm256_set1_epi32(127)), 23);
+  return _mm256_mul_ps(y, _mm256_castsi256_ps(scale));
+}
+
+__attribute__((target("avx2"))) inline float sum_lanes(__m256 v) {
+  const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  const __m128 t = _mm_add_ps(s, _mm_movehl_ps(s, s));
+  return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 1)));
+}
+
+// x, y and z of candidates c[0..7], lane k from c[k].
+struct Lanes3 {
+  __m256 x, y, z;
+};
+// Candidates c[lo] and c[hi] in the low and high halves.
+__attribute__((target("avx2"))) inline __m256 load_pair(const float* xyzw, const int* c, int lo,
+                                                        int hi) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(xyzw + 4 * c[lo])),
+                              _mm_loadu_ps(xyzw + 4 * c[hi]), 1);
+}
+
+__attribute__((target("avx2"))) inline Lanes3 load_positions(const float* xyzw, const int* c) {
+  const __m256 r0 = load_pair(xyzw, c, 0, 4), r1 = load_pair(xyzw, c, 1, 5),
+               r2 = load_pair(xyzw, c, 2, 6), r3 = load_pair(xyzw, c, 3, 7);
+  const __m256 t0 = _mm256_unpacklo_ps(r0, r1);  // x0 x1 y0 y1 | x4 x5 y4 y5
+  const __m256 t1 = _mm256_unpackhi_ps(r0, r1);  // z0 z1 .. .. | z4 z5 .. ..
+  const __m256 t2 = _mm256_unpacklo_ps(r2, r3);  // x2 x3 y2 y3 | x6 x7 y6 y7
+  const __m256 t3 = _mm256_unpackhi_ps(r2, r3);
+  return {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)),
+          _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)),
+          _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0))};
+}
+
+__attribute__((target("avx2"))) float vertex_displacement_avx2(const KernelArgs& a, int self,
+                                                               const float n[3],
+                                                               const int* candidates, int count,
+                                                               Scratch& scratch) {
+  const float* pi = a.xyzw + 4 * self;
+  const __m256 xi = _mm256_set1_ps(pi[0]), yi = _mm256_set1_ps(pi[1]), zi = _mm256_set1_ps(pi[2]);
+  const __m256 nx = _mm256_set1_ps(n[0]), ny = _mm256_set1_ps(n[1]), nz = _mm256_set1_ps(n[2]);
+  const __m256 radius2 = _mm256_set1_ps(a.radius2), inv_2sc2 = _mm256_set1_ps(a.inv_2sc2);
+  const __m256 one = _mm256_set1_ps(1.0f), outside = _mm256_set1_ps(-1.0f);
+  float* bq = scratch.t.data();
+  float* bh = scratch.h.data();
+  __m256 inside_v = _mm256_setzero_ps(), sum_h_v = inside_v, sum_h2_v = inside_v;
+  for (int k = 0; k < count; k += 8) {
+    const Lanes3 p = load_positions(a.xyzw, candidates + k);
+    const __m256 dx = _mm256_sub_ps(xi, p.x), dy = _mm256_sub_ps(yi, p.y),
+                 dz = _mm256_sub_ps(zi, p.z);
+    const __m256 t = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                                   _mm256_mul_ps(dz, dz));
+    const __m256 h = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, dx), _mm256_mul_ps(ny, dy)),
+                                   _mm256_mul_ps(nz, dz));
+    const __m256 m = _mm256_cmp_ps(t, radius2, _CMP_LT_OQ);
+    const __m256 mh = _mm256_and_ps(m, h);
+    inside_v = _mm256_add_ps(inside_v, _mm256_and_ps(m, one));
+    sum_h_v = _mm256_add_ps(sum_h_v, mh);
+    sum_h2_v = _mm256_add_ps(sum_h2_v, _mm256_mul_ps(mh, mh));
+    // q = t / 2σ_c² inside, −1 (no weight) outside.
+    _mm256_storeu_ps(bq + k, _mm256_blendv_ps(outside, _mm256_mul_ps(t, inv_2sc2), m));
+    _mm256_storeu_ps(bh + k, h);
+  }
+  const float inside = sum_lanes(inside_v);
+  if (inside == 0) return 0.0f;
+  float inv_2sf2 = 0.0f;
+  if (a.fixed_sigma_f > 0) {
+    inv_2sf2 = 1.0f / (2.0f * a.fixed_sigma_f * a.fixed_sigma_f);
+  } else {
+    const float mean = sum_lanes(sum_h_v) / inside;
+    float var = sum_lanes(sum_h2_v) / inside - mean * mean;
+    if (!(var > 1e-3f * mean * mean)) {  // cancellation: the two-pass form
+      var = 0;
+      for (int k = 0; k < count; ++k) {
+        if (bq[k] >= 0) var += (bh[k] - mean) * (bh[k] - mean);
+      }
+      var /= inside;
+    }
+    inv_2sf2 = var > 0 ? 0.5f / var : 0.0f;
+  }
+  const __m256 inv_2sf2_v = _mm256_set1_ps(inv_2sf2), zero = _mm256_setzero_ps();
+  __m256 sw_v = zero, swh_v = zero;
+  for (int k = 0; k < count; k += 8) {
+    const __m256 q = _mm256_loadu_ps(bq + k), h = _mm256_loadu_ps(bh + k);
+    const __m256 e =
+        _mm256_sub_ps(zero, _mm256_add_ps(q, _mm256_mul_ps(_mm256_mul_ps(h, h), inv_2sf2_v)));
+    const __m256 w = _mm256_and_ps(_mm256_cmp_ps(q, zero, _CMP_GE_OQ), exp_nonpositive_avx2(e));
+    sw_v = _mm256_add_ps(sw_v, w);
+    swh_v = _mm256_add_ps(swh_v, _mm256_mul_ps(w, h));
+  }
+  const float sw = sum_lanes(sw_v);
+  if (!(sw > 1e-30f)) {
+    return vertex_displacement(a, self, n, candidates, count, scratch.t.data(), scratch.h.data(),
+                               scratch.m.data());
+  }
+  return -sum_lanes(swh_v) / sw;
+}
+
+bool have_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+#endif
+
+// The AVX2 kernel where the CPU has it, else the generic one.
+float displacement(const KernelArgs& a, int self, const float n[3], const int* candidates,
+                   int count, Scratch& scratch) {
+  scratch.fit(static_cast<std::size_t>(count));
+#if defined(__x86_64__)
+  if (have_avx2() && count % 8 == 0) {
+    return vertex_displacement_avx2(a, self, n, candidates, count, scratch);
+  }
+#endif
+  return vertex_displacement(a, self, n, candidates, count, scratch.t.data(), scratch.h.data(),
+                             scratch.m.data());
 }
 
 }  // namespace
@@ -153,6 +298,7 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
 #pragma omp parallel reduction(+ : total)
   {
     std::vector<int> scratch(1024);
+    std::vector<detail::IndexRange> ranges;
     double per_vertex = 96;  // expected list length, learned per thread
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t b = 0; b < blocks; ++b) {
@@ -168,13 +314,15 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
         const double* qd = &xyz[3 * static_cast<std::size_t>(self)];
         const auto s = static_cast<std::size_t>(self);
         const float q[3] = {points.x[s], points.y[s], points.z[s]};
-        std::size_t found = 0;
+        ranges.clear();
+        std::size_t span = 0;
         grid.for_each_candidate_range(qd, reach_, [&](std::int64_t begin, std::int64_t end) {
-          const auto range = static_cast<std::size_t>(end - begin);
-          if (scratch.size() < found + range + 8) scratch.resize(2 * (found + range + 8));
-          found = detail::collect_candidates(points, static_cast<int>(begin), static_cast<int>(end),
-                                             q, reach2, self, scratch.data(), found);
+          ranges.push_back({static_cast<int>(begin), static_cast<int>(end)});
+          span += static_cast<std::size_t>(end - begin);
         });
+        if (scratch.size() < span + 8) scratch.resize(2 * (span + 8));
+        const std::size_t found =
+            detail::collect_candidates(points, ranges, q, reach2, self, scratch.data());
         // Ascending: ranges come in increasing cell order.
         block.candidates.insert(block.candidates.end(), scratch.begin(),
                                 scratch.begin() + static_cast<std::ptrdiff_t>(found));
@@ -191,9 +339,8 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
   // bounding box's diagonal plus the reach, and still small enough for
   // float squares.
   const double far = V.rows() > 0 ? 4.0 * bounding_box_diagonal(V) + 4.0 * reach_ : 1.0;
-  x_.assign(global_.size() + 1, static_cast<float>(far));
-  y_.assign(global_.size() + 1, 0.0f);
-  z_.assign(global_.size() + 1, 0.0f);
+  xyzw_.assign(4 * (global_.size() + 1), 0.0f);
+  xyzw_[4 * global_.size()] = static_cast<float>(far);
   normals_.resize(3 * set_size);
 }
 
@@ -213,9 +360,8 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
 #pragma omp parallel for
   for (Eigen::Index l = 0; l < locals; ++l) {
     const int v = global_[static_cast<std::size_t>(l)];
-    x_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 0) - origin_[0]);
-    y_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 1) - origin_[1]);
-    z_[static_cast<std::size_t>(l)] = static_cast<float>(V(v, 2) - origin_[2]);
+    for (int c = 0; c < 3; ++c)
+      xyzw_[static_cast<std::size_t>(4 * l + c)] = static_cast<float>(V(v, c) - origin_[c]);
   }
   // Normals in processing order, so the kernel loop reads them in sequence.
 #pragma omp parallel for
@@ -225,10 +371,7 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
       normals_[static_cast<std::size_t>(3 * i + c)] = static_cast<float>(N(k, c));
   }
   const float two_sc = static_cast<float>(2.0 * sigma_c_);
-  const KernelArgs args{x_.data(),
-                        y_.data(),
-                        z_.data(),
-                        two_sc * two_sc,
+  const KernelArgs args{xyzw_.data(), two_sc * two_sc,
                         static_cast<float>(1.0 / (2.0 * sigma_c_ * sigma_c_)),
                         static_cast<float>(sigma_f_)};
   d.resize(static_cast<Eigen::Index>(vertices_.size()));
@@ -248,10 +391,8 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
         const float* n = &normals_[3 * (first + i)];
         const int begin = block.offsets[i];
         const int size = block.offsets[i + 1] - begin;
-        scratch.fit(static_cast<std::size_t>(size));
-        d[set_order_[first + i]] =
-            vertex_displacement(args, static_cast<int>(self), n, block.candidates.data() + begin,
-                                size, scratch.t.data(), scratch.h.data(), scratch.m.data());
+        d[set_order_[first + i]] = displacement(args, static_cast<int>(self), n,
+                                                block.candidates.data() + begin, size, scratch);
       }
     }
   }

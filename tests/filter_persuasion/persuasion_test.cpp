@@ -282,9 +282,9 @@ TEST(Persuasion, ZeroAreaFacesAreRejected) {
 }
 
 TEST(CandidateScan, TheVectorPathKeepsExactlyTheScalarPathsPointsInOrder) {
-  // Random points in a unit cube, queries among them and outside, ranges of
-  // every length mod 8 (the vector path's remainders) and with the query
-  // itself inside or outside the range.
+  // Random points in a cube, queries among them and beside them, several
+  // ranges of every length mod 8 (the vector path masks a range's last
+  // group), with the query itself inside or outside the ranges.
   std::mt19937 random(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::vector<double> xyz(3 * 1000);
@@ -293,22 +293,27 @@ TEST(CandidateScan, TheVectorPathKeepsExactlyTheScalarPathsPointsInOrder) {
   std::vector<int> fast(1100), slow(1100);
   std::size_t kept = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    const int begin = trial % 37, end = 1000 - (trial * 7) % 29, self = (trial * 13) % 1000;
-    const float q[3] = {points.x[static_cast<std::size_t>(self)],
-                        points.y[static_cast<std::size_t>(self)] + 0.01f * (trial % 3),
-                        points.z[static_cast<std::size_t>(self)]};
+    const int self = (trial * 13) % 1000, cut = 300 + trial;
+    const std::vector<detail::IndexRange> ranges{{trial % 37, cut - trial % 5},
+                                                 {cut, cut + trial % 11},
+                                                 {cut + 20, 1000 - (trial * 7) % 29}};
+    const auto s = static_cast<std::size_t>(self);
+    const float q[3] = {points.x[s], points.y[s] + 0.01f * static_cast<float>(trial % 3),
+                        points.z[s]};
     const float reach2 = 0.05f + 0.01f * static_cast<float>(trial % 9);
-    const std::size_t a =
-        detail::collect_candidates(points, begin, end, q, reach2, self, fast.data(), 0);
+    const std::size_t a = detail::collect_candidates(points, ranges, q, reach2, self, fast.data());
     const std::size_t b =
-        detail::collect_candidates_scalar(points, begin, end, q, reach2, self, slow.data(), 0);
+        detail::collect_candidates_scalar(points, ranges, q, reach2, self, slow.data());
     ASSERT_EQ(a, b) << "trial " << trial;
-    EXPECT_TRUE(
-        std::equal(fast.begin(), fast.begin() + static_cast<std::ptrdiff_t>(a), slow.begin()))
-        << "trial " << trial;
-    EXPECT_TRUE(std::is_sorted(slow.begin(), slow.begin() + static_cast<std::ptrdiff_t>(b)));
-    EXPECT_EQ(std::find(slow.begin(), slow.begin() + static_cast<std::ptrdiff_t>(b), self),
-              slow.begin() + static_cast<std::ptrdiff_t>(b));
+    const auto end = slow.begin() + static_cast<std::ptrdiff_t>(b);
+    EXPECT_TRUE(std::equal(slow.begin(), end, fast.begin())) << "trial " << trial;
+    EXPECT_TRUE(std::is_sorted(slow.begin(), end));
+    EXPECT_EQ(std::find(slow.begin(), end, self), end);
+    for (auto it = slow.begin(); it != end; ++it) {
+      const auto t = static_cast<std::size_t>(*it);
+      const float dx = points.x[t] - q[0], dy = points.y[t] - q[1], dz = points.z[t] - q[2];
+      EXPECT_LT(dx * dx + dy * dy + dz * dz, reach2);
+    }
     kept += a;
   }
   EXPECT_GT(kept, 200u * 5u);  // the tests kept points (~12 a trial), not only rejected them

@@ -89,7 +89,7 @@ class BilateralDisplacementSolver {
   std::vector<int> set_order_;    // set positions in processing (cell) order
   std::vector<int> self_at_;      // processing position -> local index
   Vertices built_at_;             // V when the lists were built (#V by 3)
-  std::vector<float> x_, y_, z_;  // current local positions relative to origin_
+  std::vector<float> xyzw_;       // current local positions relative to origin_, (x, y, z, 0)
   std::vector<float> normals_;    // current normals, 3 per set vertex, processing order
   Eigen::RowVector3d origin_;
   int builds_ = 0;

@@ -2,6 +2,7 @@
 // The bilateral solver's candidate test, exposed for its tests: which
 // grid-sorted points lie within the lists' reach of a query point.
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -13,18 +14,24 @@ namespace persuade::filter::detail {
 /// kernel's radius, far more than float rounding moves the test, so the
 /// kernel sees every true neighbour.
 struct SortedPoints {
-  std::vector<float> x, y, z;
+  std::vector<float> x, y, z;  ///< 8 entries longer than the points (zeros)
   SortedPoints(const std::vector<double>& xyz, const Eigen::RowVector3d& origin);
 };
 
-/// Writes to out[found..] the points t in [begin, end), t != self, with
-/// |p_t − q|² < reach2, in ascending order; returns the new count. `out`
-/// must have room for (end − begin) + 8 more entries (the vector path
-/// stores 8 at a time). Uses AVX2 when the CPU has it.
-std::size_t collect_candidates(const SortedPoints& p, int begin, int end, const float q[3],
-                               float reach2, int self, int* out, std::size_t found);
+/// Grid-sorted positions [begin, end).
+struct IndexRange {
+  int begin, end;
+};
+
+/// Writes to out[0..] the points t of the ranges, t != self, with
+/// |p_t − q|² < reach2, in order (ranges in the order given, each
+/// ascending); returns how many. `out` must have room for the ranges' total
+/// length + 8 (the vector path stores 8 at a time). Uses AVX2 when the CPU
+/// has it.
+std::size_t collect_candidates(const SortedPoints& p, std::span<const IndexRange> ranges,
+                               const float q[3], float reach2, int self, int* out);
 /// The same without vector instructions (the fallback, and its reference).
-std::size_t collect_candidates_scalar(const SortedPoints& p, int begin, int end, const float q[3],
-                                      float reach2, int self, int* out, std::size_t found);
+std::size_t collect_candidates_scalar(const SortedPoints& p, std::span<const IndexRange> ranges,
+                                      const float q[3], float reach2, int self, int* out);
 
 }  // namespace persuade::filter::detail
