@@ -186,12 +186,12 @@ RowVectors3 PersuasionFilter::involved_normals() const {
 }
 
 std::int64_t PersuasionFilter::count_degenerate(const Vertices& V, std::vector<int>* bad_faces) {
-  update_crosses(V);
   const auto n = static_cast<std::int64_t>(faces_.size());
   std::vector<char> bad(static_cast<std::size_t>(n), 0);
   std::int64_t count = 0;
 #pragma omp parallel for reduction(+ : count)
   for (std::int64_t i = 0; i < n; ++i) {
+    crosses_.row(i) = face_cross(V, mesh_.F, faces_[static_cast<std::size_t>(i)]);
     const bool degenerate = 0.5 * crosses_.row(i).norm() <= min_area_ ||
                             crosses_.row(i).dot(input_face_normals_.row(i)) <= 0;
     bad[static_cast<std::size_t>(i)] = degenerate;
