@@ -334,12 +334,14 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
     }
   }
   candidate_count_ = total;
-  built_at_ = V;
+  built_at_.resize(V.rows(), 3);
+#pragma omp parallel for
+  for (Eigen::Index v = 0; v < V.rows(); ++v) built_at_.row(v) = V.row(v);
   // The sentinel (local index #V): farther from every vertex than the
   // bounding box's diagonal plus the reach, and still small enough for
   // float squares.
   const double far = V.rows() > 0 ? 4.0 * bounding_box_diagonal(V) + 4.0 * reach_ : 1.0;
-  xyzw_.assign(4 * (global_.size() + 1), 0.0f);
+  xyzw_.resize(4 * (global_.size() + 1));  // w stays 0; compute() writes x, y, z
   xyzw_[4 * global_.size()] = static_cast<float>(far);
   normals_.resize(3 * set_size);
 }

@@ -31,13 +31,15 @@ PointGrid::PointGrid(const Vertices& V, double cell_size) {
   }
   std::vector<std::int64_t> cell_of(n);
   cell_start_.assign(static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2] + 1), 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    const auto i = static_cast<Eigen::Index>(v);
-    const std::int64_t id =
+  // The cells on all threads (the divisions are most of the work); the
+  // counting sort stays serial so that a cell keeps its vertices in index
+  // order.
+#pragma omp parallel for
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    cell_of[static_cast<std::size_t>(i)] =
         cell_id(clamp_axis(V(i, 0), 0), clamp_axis(V(i, 1), 1), clamp_axis(V(i, 2), 2));
-    cell_of[v] = id;
-    ++cell_start_[static_cast<std::size_t>(id + 1)];
   }
+  for (std::size_t v = 0; v < n; ++v) ++cell_start_[static_cast<std::size_t>(cell_of[v] + 1)];
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   std::vector<std::int64_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   order_.resize(n);

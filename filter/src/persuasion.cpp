@@ -20,27 +20,42 @@ constexpr int kDampingHalvings = 6;
 // faces' cross products in ascending face order, as vertex_normals does.
 PerVertexLists<int> faces_around_involved(const Faces& F, const std::vector<int>& faces,
                                           const std::vector<int>& involved, Eigen::Index n) {
-  std::vector<int> position(static_cast<std::size_t>(n), -1);
-  for (std::size_t k = 0; k < involved.size(); ++k)
-    position[static_cast<std::size_t>(involved[k])] = static_cast<int>(k);
+  const VertexFaces all = vertex_faces(F, n);
+  std::vector<int> position(static_cast<std::size_t>(F.rows()), -1);
+  const auto face_count = static_cast<std::int64_t>(faces.size());
+#pragma omp parallel for
+  for (std::int64_t i = 0; i < face_count; ++i)
+    position[static_cast<std::size_t>(faces[static_cast<std::size_t>(i)])] = static_cast<int>(i);
   PerVertexLists<int> around;
   around.offsets.assign(involved.size() + 1, 0);
-  for (const int f : faces)
-    for (int c = 0; c < 3; ++c) {
-      const int k = position[static_cast<std::size_t>(F(f, c))];
-      if (k >= 0) ++around.offsets[static_cast<std::size_t>(k) + 1];
-    }
-  for (std::size_t k = 0; k < involved.size(); ++k) around.offsets[k + 1] += around.offsets[k];
+  for (std::size_t k = 0; k < involved.size(); ++k)
+    around.offsets[k + 1] = around.offsets[k] + static_cast<int>(all.faces(involved[k]).size());
   around.indices.resize(static_cast<std::size_t>(around.offsets.back()));
-  std::vector<int> fill(around.offsets.begin(), around.offsets.end() - 1);
-  for (std::size_t i = 0; i < faces.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const int k = position[static_cast<std::size_t>(F(faces[i], c))];
-      if (k >= 0)
-        around.indices[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] =
-            static_cast<int>(i);
-    }
+  const auto count = static_cast<std::int64_t>(involved.size());
+#pragma omp parallel for
+  for (std::int64_t k = 0; k < count; ++k) {
+    int* out = around.indices.data() + around.offsets[static_cast<std::size_t>(k)];
+    // Every face around an involved vertex touches it, so it is in `faces`.
+    for (const int f : all.faces(involved[static_cast<std::size_t>(k)]))
+      *out++ = position[static_cast<std::size_t>(f)];
+  }
   return around;
+}
+
+// The faces with at least one corner in `moving`, ascending.
+std::vector<int> faces_touching(const Faces& F, const std::vector<char>& moving) {
+  const Eigen::Index faces = F.rows();
+  std::vector<char> touches(static_cast<std::size_t>(faces));
+#pragma omp parallel for
+  for (Eigen::Index f = 0; f < faces; ++f) {
+    touches[static_cast<std::size_t>(f)] = moving[static_cast<std::size_t>(F(f, 0))] |
+                                           moving[static_cast<std::size_t>(F(f, 1))] |
+                                           moving[static_cast<std::size_t>(F(f, 2))];
+  }
+  std::vector<int> out;
+  for (Eigen::Index f = 0; f < faces; ++f)
+    if (touches[static_cast<std::size_t>(f)]) out.push_back(static_cast<int>(f));
+  return out;
 }
 
 // λ+ times the raw computed map over its inner plateau (dist < r/2), so the
@@ -142,14 +157,7 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
   }
   std::vector<char> moving(static_cast<std::size_t>(n), 0);
   for (int v : involved_) moving[static_cast<std::size_t>(v)] = 1;
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      if (moving[static_cast<std::size_t>(mesh.F(f, k))]) {
-        faces_.push_back(static_cast<int>(f));
-        break;
-      }
-    }
-  }
+  faces_ = faces_touching(mesh.F, moving);
   const auto face_count = static_cast<std::int64_t>(faces_.size());
   input_face_normals_.resize(face_count, 3);
 #pragma omp parallel for

@@ -1,6 +1,7 @@
 #include "persuade/filter/topology.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 namespace persuade::filter {
 
@@ -35,18 +36,35 @@ VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count) {
 
 VertexFaces vertex_faces(const Faces& F, Eigen::Index vertex_count) {
   const auto n = static_cast<std::size_t>(vertex_count);
+  const Eigen::Index faces = F.rows();
   VertexFaces around;
   around.offsets.assign(n + 1, 0);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) ++around.offsets[static_cast<std::size_t>(F(f, k)) + 1];
-  for (std::size_t v = 0; v < n; ++v) around.offsets[v + 1] += around.offsets[v];
+  // Counted and filled on all threads with atomic slots, then each list is
+  // sorted: ascending face order, exactly what one thread filling the faces
+  // in order would give.
+  std::vector<std::atomic<int>> count(n);
+#pragma omp parallel for
+  for (Eigen::Index f = 0; f < faces; ++f)
+    for (int k = 0; k < 3; ++k)
+      count[static_cast<std::size_t>(F(f, k))].fetch_add(1, std::memory_order_relaxed);
+  for (std::size_t v = 0; v < n; ++v) {
+    around.offsets[v + 1] = around.offsets[v] + count[v].load(std::memory_order_relaxed);
+    count[v].store(around.offsets[v], std::memory_order_relaxed);
+  }
   around.indices.resize(static_cast<std::size_t>(around.offsets[n]));
-  std::vector<int> fill(around.offsets.begin(), around.offsets.end() - 1);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+#pragma omp parallel for
+  for (Eigen::Index f = 0; f < faces; ++f) {
     for (int k = 0; k < 3; ++k) {
-      around.indices[static_cast<std::size_t>(fill[static_cast<std::size_t>(F(f, k))]++)] =
-          static_cast<int>(f);
+      const int slot =
+          count[static_cast<std::size_t>(F(f, k))].fetch_add(1, std::memory_order_relaxed);
+      around.indices[static_cast<std::size_t>(slot)] = static_cast<int>(f);
     }
+  }
+  const auto vertices = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static, 4096)
+  for (std::int64_t v = 0; v < vertices; ++v) {
+    std::sort(around.indices.begin() + around.offsets[static_cast<std::size_t>(v)],
+              around.indices.begin() + around.offsets[static_cast<std::size_t>(v) + 1]);
   }
   return around;
 }
