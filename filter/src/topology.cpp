@@ -1,7 +1,10 @@
 #include "persuade/filter/topology.hpp"
 
 #include <algorithm>
-#include <atomic>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace persuade::filter {
 
@@ -37,34 +40,53 @@ VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count) {
 VertexFaces vertex_faces(const Faces& F, Eigen::Index vertex_count) {
   const auto n = static_cast<std::size_t>(vertex_count);
   const Eigen::Index faces = F.rows();
+  int threads = 1;
+#ifdef _OPENMP
+  threads = std::max(1, omp_get_max_threads());
+#endif
+  // Each thread counts, then fills, the same contiguous range of faces
+  // (static schedule, same bounds), starting each vertex's list after the
+  // slots of the threads before it: every list comes out in ascending face
+  // order, exactly as one thread filling the faces in order would give,
+  // with no atomics and no sort.
+  std::vector<std::vector<int>> slot(static_cast<std::size_t>(threads), std::vector<int>(n, 0));
+#pragma omp parallel num_threads(threads)
+  {
+    int thread = 0;
+#ifdef _OPENMP
+    thread = omp_get_thread_num();
+#endif
+    std::vector<int>& mine = slot[static_cast<std::size_t>(thread)];
+#pragma omp for schedule(static)
+    for (Eigen::Index f = 0; f < faces; ++f)
+      for (int k = 0; k < 3; ++k) ++mine[static_cast<std::size_t>(F(f, k))];
+  }
   VertexFaces around;
   around.offsets.assign(n + 1, 0);
-  // Counted and filled on all threads with atomic slots, then each list is
-  // sorted: ascending face order, exactly what one thread filling the faces
-  // in order would give.
-  std::vector<std::atomic<int>> count(n);
-#pragma omp parallel for
-  for (Eigen::Index f = 0; f < faces; ++f)
-    for (int k = 0; k < 3; ++k)
-      count[static_cast<std::size_t>(F(f, k))].fetch_add(1, std::memory_order_relaxed);
   for (std::size_t v = 0; v < n; ++v) {
-    around.offsets[v + 1] = around.offsets[v] + count[v].load(std::memory_order_relaxed);
-    count[v].store(around.offsets[v], std::memory_order_relaxed);
+    int start = around.offsets[v];
+    for (std::vector<int>& counts : slot) {
+      const int count = counts[v];
+      counts[v] = start;
+      start += count;
+    }
+    around.offsets[v + 1] = start;
   }
   around.indices.resize(static_cast<std::size_t>(around.offsets[n]));
-#pragma omp parallel for
-  for (Eigen::Index f = 0; f < faces; ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int slot =
-          count[static_cast<std::size_t>(F(f, k))].fetch_add(1, std::memory_order_relaxed);
-      around.indices[static_cast<std::size_t>(slot)] = static_cast<int>(f);
+#pragma omp parallel num_threads(threads)
+  {
+    int thread = 0;
+#ifdef _OPENMP
+    thread = omp_get_thread_num();
+#endif
+    std::vector<int>& next = slot[static_cast<std::size_t>(thread)];
+#pragma omp for schedule(static)
+    for (Eigen::Index f = 0; f < faces; ++f) {
+      for (int k = 0; k < 3; ++k) {
+        around.indices[static_cast<std::size_t>(next[static_cast<std::size_t>(F(f, k))]++)] =
+            static_cast<int>(f);
+      }
     }
-  }
-  const auto vertices = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static, 4096)
-  for (std::int64_t v = 0; v < vertices; ++v) {
-    std::sort(around.indices.begin() + around.offsets[static_cast<std::size_t>(v)],
-              around.indices.begin() + around.offsets[static_cast<std::size_t>(v) + 1]);
   }
   return around;
 }

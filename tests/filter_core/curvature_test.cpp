@@ -1,5 +1,6 @@
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
@@ -9,6 +10,7 @@
 #include "persuade/filter/mesh_io.hpp"
 #include "persuade/filter/normals.hpp"
 #include "persuade/filter/procedural.hpp"
+#include "persuade/filter/topology.hpp"
 
 namespace persuade::filter {
 namespace {
@@ -115,6 +117,29 @@ TEST(VertexNormals, TheParallelOverloadIsBitwiseTheSerialOne) {
       vertex_normals(mesh.V, mesh.F, vertex_faces(mesh.F, mesh.vertex_count()));
   EXPECT_EQ(parallel, serial);
   EXPECT_EQ(serial.row(n).norm(), 0.0);
+}
+
+TEST(VertexFaces, EveryVertexListsItsFacesOncePerCornerInAscendingOrder) {
+  // Built on several threads; must equal the plain serial construction,
+  // including a face that lists a vertex twice and an isolated vertex.
+  Mesh mesh = icosphere(4);
+  const Eigen::Index n = mesh.vertex_count();
+  mesh.V.conservativeResize(n + 1, 3);
+  mesh.V.row(n) << 5, 5, 5;
+  mesh.F.conservativeResize(mesh.face_count() + 1, 3);
+  mesh.F.row(mesh.face_count() - 1) << 7, 3, 7;
+  std::vector<std::vector<int>> expected(static_cast<std::size_t>(n + 1));
+  for (Eigen::Index f = 0; f < mesh.face_count(); ++f)
+    for (int k = 0; k < 3; ++k)
+      expected[static_cast<std::size_t>(mesh.F(f, k))].push_back(static_cast<int>(f));
+  const VertexFaces around = vertex_faces(mesh.F, n + 1);
+  for (Eigen::Index v = 0; v <= n; ++v) {
+    const std::span<const int> got = around.faces(v);
+    ASSERT_EQ(std::vector<int>(got.begin(), got.end()), expected[static_cast<std::size_t>(v)])
+        << "vertex " << v;
+  }
+  EXPECT_TRUE(around.faces(n).empty());
+  EXPECT_EQ(around.faces(7).back(), around.faces(7)[around.faces(7).size() - 2]);  // twice
 }
 
 TEST(MeanCurvature, IsolatedVertexAndZeroAreaFaceAreHandled) {
