@@ -1,6 +1,7 @@
 #include "persuade/filter/topology.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -40,50 +41,40 @@ VertexAdjacency vertex_adjacency(const Faces& F, Eigen::Index vertex_count) {
 VertexFaces vertex_faces(const Faces& F, Eigen::Index vertex_count) {
   const auto n = static_cast<std::size_t>(vertex_count);
   const Eigen::Index faces = F.rows();
-  int threads = 1;
-#ifdef _OPENMP
-  threads = std::max(1, omp_get_max_threads());
-#endif
-  // Each thread counts, then fills, the same contiguous range of faces
-  // (static schedule, same bounds), starting each vertex's list after the
-  // slots of the threads before it: every list comes out in ascending face
-  // order, exactly as one thread filling the faces in order would give,
-  // with no atomics and no sort.
-  std::vector<std::vector<int>> slot(static_cast<std::size_t>(threads), std::vector<int>(n, 0));
-#pragma omp parallel num_threads(threads)
+  VertexFaces around;
+  around.offsets.assign(n + 1, 0);
+  // Each thread counts, then fills, the same contiguous range of faces (two
+  // static-schedule loops of one parallel region get the same assignment),
+  // starting each vertex's list after the slots of the threads before it:
+  // every list comes out in ascending face order, exactly as one thread
+  // filling the faces in order would give, with no atomics and no sort.
+  std::vector<std::vector<int>> slot;
+#pragma omp parallel
   {
-    int thread = 0;
+    int thread = 0, team = 1;
 #ifdef _OPENMP
     thread = omp_get_thread_num();
+    team = omp_get_num_threads();
 #endif
+#pragma omp single
+    slot.assign(static_cast<std::size_t>(team), std::vector<int>(n, 0));
     std::vector<int>& mine = slot[static_cast<std::size_t>(thread)];
 #pragma omp for schedule(static)
     for (Eigen::Index f = 0; f < faces; ++f)
       for (int k = 0; k < 3; ++k) ++mine[static_cast<std::size_t>(F(f, k))];
-  }
-  VertexFaces around;
-  around.offsets.assign(n + 1, 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    int start = around.offsets[v];
-    for (std::vector<int>& counts : slot) {
-      const int count = counts[v];
-      counts[v] = start;
-      start += count;
+#pragma omp single
+    {
+      for (std::size_t v = 0; v < n; ++v) {
+        int start = around.offsets[v];
+        for (std::vector<int>& counts : slot) start += std::exchange(counts[v], start);
+        around.offsets[v + 1] = start;
+      }
+      around.indices.resize(static_cast<std::size_t>(around.offsets[n]));
     }
-    around.offsets[v + 1] = start;
-  }
-  around.indices.resize(static_cast<std::size_t>(around.offsets[n]));
-#pragma omp parallel num_threads(threads)
-  {
-    int thread = 0;
-#ifdef _OPENMP
-    thread = omp_get_thread_num();
-#endif
-    std::vector<int>& next = slot[static_cast<std::size_t>(thread)];
 #pragma omp for schedule(static)
     for (Eigen::Index f = 0; f < faces; ++f) {
       for (int k = 0; k < 3; ++k) {
-        around.indices[static_cast<std::size_t>(next[static_cast<std::size_t>(F(f, k))]++)] =
+        around.indices[static_cast<std::size_t>(mine[static_cast<std::size_t>(F(f, k))]++)] =
             static_cast<int>(f);
       }
     }

@@ -103,15 +103,21 @@ TEST(VertexNormals, PointOutwardOnTheSphere) {
   EXPECT_GT(cosine.minCoeff(), 0.999);
 }
 
+// Appends a vertex no face uses, at (5, 5, 5), and a face (a, b, a).
+void add_isolated_vertex_and_face_repeating(Mesh& mesh, int a, int b) {
+  const Eigen::Index n = mesh.vertex_count();
+  mesh.V.conservativeResize(n + 1, 3);
+  mesh.V.row(n) << 5, 5, 5;
+  mesh.F.conservativeResize(mesh.face_count() + 1, 3);
+  mesh.F.row(mesh.face_count() - 1) << a, b, a;
+}
+
 TEST(VertexNormals, TheParallelOverloadIsBitwiseTheSerialOne) {
   // An isolated vertex (zero normal) and a face listing one vertex twice
   // (added twice by both) included.
   Mesh mesh = jittered_sphere();
   const Eigen::Index n = mesh.vertex_count();
-  mesh.V.conservativeResize(n + 1, 3);
-  mesh.V.row(n) << 5, 5, 5;
-  mesh.F.conservativeResize(mesh.face_count() + 1, 3);
-  mesh.F.row(mesh.face_count() - 1) << 0, 1, 0;
+  add_isolated_vertex_and_face_repeating(mesh, 0, 1);
   const RowVectors3 serial = vertex_normals(mesh);
   const RowVectors3 parallel =
       vertex_normals(mesh.V, mesh.F, vertex_faces(mesh.F, mesh.vertex_count()));
@@ -124,10 +130,7 @@ TEST(VertexFaces, EveryVertexListsItsFacesOncePerCornerInAscendingOrder) {
   // including a face that lists a vertex twice and an isolated vertex.
   Mesh mesh = icosphere(4);
   const Eigen::Index n = mesh.vertex_count();
-  mesh.V.conservativeResize(n + 1, 3);
-  mesh.V.row(n) << 5, 5, 5;
-  mesh.F.conservativeResize(mesh.face_count() + 1, 3);
-  mesh.F.row(mesh.face_count() - 1) << 7, 3, 7;
+  add_isolated_vertex_and_face_repeating(mesh, 7, 3);
   std::vector<std::vector<int>> expected(static_cast<std::size_t>(n + 1));
   for (Eigen::Index f = 0; f < mesh.face_count(); ++f)
     for (int k = 0; k < 3; ++k)
