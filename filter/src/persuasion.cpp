@@ -180,22 +180,22 @@ void PersuasionFilter::update_crosses(const Vertices& V) {
     crosses_.row(i) = face_cross(V, mesh_.F, faces_[static_cast<std::size_t>(i)]);
 }
 
-RowVectors3 PersuasionFilter::involved_normals() const {
+void PersuasionFilter::update_normals() {
   const auto count = static_cast<Eigen::Index>(involved_.size());
-  RowVectors3 N(count, 3);
+  normals_.resize(count, 3);
 #pragma omp parallel for
   for (Eigen::Index k = 0; k < count; ++k) {
     Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
     for (const int i : around_.list(k)) sum += crosses_.row(i);
     const double length = sum.norm();
-    N.row(k) = length > 0 ? Eigen::RowVector3d(sum / length) : Eigen::RowVector3d::Zero();
+    normals_.row(k) = length > 0 ? Eigen::RowVector3d(sum / length) : Eigen::RowVector3d::Zero();
   }
-  return N;
 }
 
 std::int64_t PersuasionFilter::count_degenerate(const Vertices& V, std::vector<int>* bad_faces) {
   const auto n = static_cast<std::int64_t>(faces_.size());
-  std::vector<char> bad(static_cast<std::size_t>(n), 0);
+  std::vector<char>& bad = bad_;
+  bad.resize(static_cast<std::size_t>(n));
   std::int64_t count = 0;
 #pragma omp parallel for reduction(+ : count)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -220,16 +220,18 @@ IterationReport PersuasionFilter::step(Vertices& V) {
 }
 
 IterationReport PersuasionFilter::advance(Vertices& V) {
-  const RowVectors3 normals = involved_normals();
-  solver_->compute(V, normals, d_);
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> delta(
-      static_cast<Eigen::Index>(involved_.size()), 3);
+  // normals_, delta_ and bad_ are reused: fresh 16 MB buffers every
+  // iteration cost their page faults each time.
+  update_normals();
+  solver_->compute(V, normals_, d_);
+  RowVectors3& delta = delta_;
   const auto count = static_cast<Eigen::Index>(involved_.size());
+  delta.resize(count, 3);
   double max_step = 0;
 #pragma omp parallel for reduction(max : max_step)
   for (Eigen::Index k = 0; k < count; ++k) {
     const int v = involved_[static_cast<std::size_t>(k)];
-    delta.row(k) = -delta_c_[v] * d_[k] * normals.row(k);
+    delta.row(k) = -delta_c_[v] * d_[k] * normals_.row(k);
     V.row(v) += delta.row(k);
     max_step = std::max(max_step, delta.row(k).norm());
   }

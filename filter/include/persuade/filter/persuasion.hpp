@@ -97,7 +97,7 @@ class PersuasionFilter {
   // The iteration proper; crosses_ must hold the face cross products at V.
   IterationReport advance(Vertices& V);
   void update_crosses(const Vertices& V);
-  RowVectors3 involved_normals() const;
+  void update_normals();  // normals_ from crosses_
   // Also leaves crosses_ at V.
   std::int64_t count_degenerate(const Vertices& V, std::vector<int>* bad_faces);
 
@@ -110,6 +110,9 @@ class PersuasionFilter {
   PerVertexLists<int> around_;
   RowVectors3 input_face_normals_;  // cross products of faces_ at mesh.V
   RowVectors3 crosses_;             // cross products of faces_ at the current V
+  RowVectors3 normals_;             // unit normals of involved_ at the current V
+  RowVectors3 delta_;               // the last step of each involved vertex
+  std::vector<char> bad_;           // per faces_ entry: degenerate after the last step
   double min_area_ = 0;
   double gaussian_sigma_ = 0;
   std::unique_ptr<BilateralDisplacementSolver> solver_;
