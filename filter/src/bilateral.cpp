@@ -334,9 +334,16 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
     }
   }
   candidate_count_ = total;
-  built_at_.resize(V.rows(), 3);
+  // Positions at build time, local order, as the kernel sees them (float,
+  // relative to origin_): an unmoved vertex compares exactly equal, and the
+  // margin (5 % of σ_c) is far above float rounding.
+  built_.resize(3 * global_.size());
 #pragma omp parallel for
-  for (Eigen::Index v = 0; v < V.rows(); ++v) built_at_.row(v) = V.row(v);
+  for (std::size_t l = 0; l < global_.size(); ++l) {
+    const auto v = static_cast<Eigen::Index>(global_[l]);
+    for (int c = 0; c < 3; ++c)
+      built_[3 * l + static_cast<std::size_t>(c)] = static_cast<float>(V(v, c) - origin_[c]);
+  }
   // The sentinel (local index #V): farther from every vertex than the
   // bounding box's diagonal plus the reach, and still small enough for
   // float squares.
@@ -348,22 +355,13 @@ void BilateralDisplacementSolver::build(const Vertices& V) {
 
 void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& N,
                                           Eigen::VectorXd& d) {
-  const auto locals = static_cast<Eigen::Index>(global_.size());
   const auto set_size = static_cast<Eigen::Index>(vertices_.size());
   if (N.rows() != set_size) {
     throw std::invalid_argument("BilateralDisplacementSolver: one normal per vertex of the set");
   }
-  double moved2 = 0;
-#pragma omp parallel for reduction(max : moved2)
-  for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    moved2 = std::max(moved2, (V.row(v) - built_at_.row(v)).squaredNorm());
-  }
-  if (std::sqrt(moved2) > kMargin * sigma_c_) build(V);
-#pragma omp parallel for
-  for (Eigen::Index l = 0; l < locals; ++l) {
-    const int v = global_[static_cast<std::size_t>(l)];
-    for (int c = 0; c < 3; ++c)
-      xyzw_[static_cast<std::size_t>(4 * l + c)] = static_cast<float>(V(v, c) - origin_[c]);
+  if (std::sqrt(load_positions(V)) > kMargin * sigma_c_) {
+    build(V);
+    load_positions(V);
   }
   // Normals in processing order, so the kernel loop reads them in sequence.
 #pragma omp parallel for
@@ -398,6 +396,24 @@ void BilateralDisplacementSolver::compute(const Vertices& V, const RowVectors3& 
       }
     }
   }
+}
+
+double BilateralDisplacementSolver::load_positions(const Vertices& V) {
+  const auto locals = static_cast<std::int64_t>(global_.size());
+  double moved2 = 0;
+#pragma omp parallel for reduction(max : moved2)
+  for (std::int64_t l = 0; l < locals; ++l) {
+    const auto v = static_cast<Eigen::Index>(global_[static_cast<std::size_t>(l)]);
+    double d2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      const auto p = static_cast<float>(V(v, c) - origin_[c]);
+      xyzw_[static_cast<std::size_t>(4 * l + c)] = p;
+      const double d = static_cast<double>(p) - built_[static_cast<std::size_t>(3 * l + c)];
+      d2 += d * d;
+    }
+    moved2 = std::max(moved2, d2);
+  }
+  return moved2;
 }
 
 Eigen::VectorXd bilateral_displacement(const Mesh& mesh, BilateralParams params) {

@@ -70,6 +70,8 @@ class BilateralDisplacementSolver {
 
  private:
   void build(const Vertices& V);
+  // V into xyzw_; returns the largest squared move since build().
+  double load_positions(const Vertices& V);
 
   double sigma_c_;
   double sigma_f_;
@@ -88,7 +90,7 @@ class BilateralDisplacementSolver {
   std::int64_t candidate_count_ = 0;
   std::vector<int> set_order_;    // set positions in processing (cell) order
   std::vector<int> self_at_;      // processing position -> local index
-  Vertices built_at_;             // V when the lists were built (#V by 3)
+  std::vector<float> built_;      // local positions when the lists were built, 3 per vertex
   std::vector<float> xyzw_;       // current local positions relative to origin_, (x, y, z, 0)
   std::vector<float> normals_;    // current normals, 3 per set vertex, processing order
   Eigen::RowVector3d origin_;
