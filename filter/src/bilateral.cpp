@@ -31,6 +31,10 @@ double resolve_sigma_c(const Vertices& V, const BilateralParams& params) {
   return params.sigma_c > 0 ? params.sigma_c : default_sigma_c(V);
 }
 
+double list_reach(double sigma_c) {
+  return 2.0 * sigma_c * (1.0 + kMargin);
+}
+
 struct Scratch {
   std::vector<float> t, h, m;
   void fit(std::size_t n) {
@@ -252,16 +256,29 @@ double default_sigma_c(const Vertices& V) {
 BilateralDisplacementSolver::BilateralDisplacementSolver(const Vertices& V,
                                                          std::span<const int> vertices,
                                                          BilateralParams params)
+    : BilateralDisplacementSolver(V, vertices, params, bilateral_grid(V, params)) {}
+
+BilateralDisplacementSolver::BilateralDisplacementSolver(const Vertices& V,
+                                                         std::span<const int> vertices,
+                                                         BilateralParams params,
+                                                         const PointGrid& grid)
     : sigma_c_(resolve_sigma_c(V, params)),
       sigma_f_(params.sigma_f),
-      reach_(2.0 * sigma_c_ * (1.0 + kMargin)),
+      reach_(list_reach(sigma_c_)),
       vertices_(vertices.begin(), vertices.end()) {
-  build(V);
+  build(V, grid);
+}
+
+PointGrid bilateral_grid(const Vertices& V, BilateralParams params) {
+  return PointGrid(V, list_reach(resolve_sigma_c(V, params)));
 }
 
 void BilateralDisplacementSolver::build(const Vertices& V) {
+  build(V, PointGrid(V, reach_));
+}
+
+void BilateralDisplacementSolver::build(const Vertices& V, const PointGrid& grid) {
   ++builds_;
-  const PointGrid grid(V, reach_);
   // Local numbers are the grid's sorted positions, so that neighbours sit
   // close together in memory; every vertex gets one (the float copies of
   // all #V positions cost less than finding which ones are within reach).

@@ -121,7 +121,10 @@ std::vector<int> DistanceField::involved_vertices() const {
 }
 
 GeodesicDistanceSolver::GeodesicDistanceSolver(const Mesh& mesh)
-    : mesh_(mesh), around_(vertex_faces(mesh.F, mesh.V.rows())) {}
+    : mesh_(mesh), owned_(vertex_faces(mesh.F, mesh.V.rows())), around_(owned_) {}
+
+GeodesicDistanceSolver::GeodesicDistanceSolver(const Mesh& mesh, const VertexFaces& around)
+    : mesh_(mesh), around_(around) {}
 
 Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
     const RoiSelection& region, double outside_limit_in_radii) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <string>
 
 #include "persuade/core/error.hpp"
@@ -18,9 +19,9 @@ constexpr int kDampingHalvings = 6;
 // The faces around each involved vertex as positions in `faces` (the faces
 // touching an involved vertex, ascending), so that each vertex sums its
 // faces' cross products in ascending face order, as vertex_normals does.
-PerVertexLists<int> faces_around_involved(const Faces& F, const std::vector<int>& faces,
-                                          const std::vector<int>& involved, Eigen::Index n) {
-  const VertexFaces all = vertex_faces(F, n);
+PerVertexLists<int> faces_around_involved(const Faces& F, const VertexFaces& all,
+                                          const std::vector<int>& faces,
+                                          const std::vector<int>& involved) {
   std::vector<int> position(static_cast<std::size_t>(F.rows()), -1);
   const auto face_count = static_cast<std::int64_t>(faces.size());
 #pragma omp parallel for
@@ -133,6 +134,12 @@ void require_nonzero_face_areas(const Mesh& mesh, const std::string& source_name
 
 PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
                                    PersuasionOptions options)
+    : PersuasionFilter(mesh, field, options, vertex_faces(mesh.F, mesh.V.rows()),
+                       bilateral_grid(mesh.V, options.bilateral)) {}
+
+PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
+                                   PersuasionOptions options, const VertexFaces& around,
+                                   const PointGrid& grid)
     : mesh_(mesh), options_(std::move(options)) {
   validate_persuasion_options(options_);
   const Eigen::Index n = mesh.V.rows();
@@ -165,10 +172,11 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
     input_face_normals_.row(i) = face_cross(mesh.V, mesh.F, faces_[static_cast<std::size_t>(i)]);
   }
   crosses_ = input_face_normals_;
-  around_ = faces_around_involved(mesh.F, faces_, involved_, n);
+  around_ = faces_around_involved(mesh.F, around, faces_, involved_);
   const double diagonal = bounding_box_diagonal(mesh.V);
   min_area_ = kZeroAreaFraction * diagonal * diagonal;
-  solver_ = std::make_unique<BilateralDisplacementSolver>(mesh.V, involved_, options_.bilateral);
+  solver_ =
+      std::make_unique<BilateralDisplacementSolver>(mesh.V, involved_, options_.bilateral, grid);
 }
 
 PersuasionFilter::~PersuasionFilter() = default;
@@ -299,9 +307,31 @@ PersuadeMeshResult persuade_mesh(const Mesh& mesh, const std::vector<RoiSpec>& r
     names.push_back(k < labels.size() ? labels[k] : regions[k].to_string());
   }
   PersuadeMeshResult result;
-  result.field = GeodesicDistanceSolver(mesh).distance_field(selections, names, roi.source_name,
-                                                             filter_band_radii(options));
-  PersuasionFilter filter(mesh, result.field, options);
+  // The distance field is serial; the other threads build the bilateral
+  // solver's grid meanwhile (it does not depend on the regions).
+  const VertexFaces around = vertex_faces(mesh.F, mesh.V.rows());
+  const GeodesicDistanceSolver geodesic(mesh, around);
+  PointGrid grid;
+  std::exception_ptr failure[2];
+#pragma omp parallel sections
+  {
+#pragma omp section
+    try {
+      result.field =
+          geodesic.distance_field(selections, names, roi.source_name, filter_band_radii(options));
+    } catch (...) {
+      failure[0] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      grid = bilateral_grid(mesh.V, options.bilateral);
+    } catch (...) {
+      failure[1] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& e : failure)
+    if (e) std::rethrow_exception(e);
+  PersuasionFilter filter(mesh, result.field, options, around, grid);
   result.V = filter.run(&result.iterations);
   result.delta_c = filter.delta_c();
   result.involved = filter.involved();

@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 
 #include "persuade/filter/mesh.hpp"
+#include "persuade/filter/neighbors.hpp"
 #include "persuade/filter/normals.hpp"
 
 namespace persuade::filter {
@@ -54,6 +55,12 @@ class BilateralDisplacementSolver {
   ///   V  #V by 3 positions at which the candidate lists are built
   BilateralDisplacementSolver(const Vertices& V, std::span<const int> vertices,
                               BilateralParams params = {});
+  /// The same with the first lists found through `grid`, a PointGrid over
+  /// V (bilateral_grid(V, params) is the one the solver would build; any
+  /// cell size gives the same lists). For building the grid ahead, e.g.
+  /// while the set is still being decided.
+  BilateralDisplacementSolver(const Vertices& V, std::span<const int> vertices,
+                              BilateralParams params, const PointGrid& grid);
 
   /// d for vertices[k] in d[k] (resized to the set's size).
   ///   V  #V by 3 current positions; only the rows of the set and their
@@ -70,6 +77,7 @@ class BilateralDisplacementSolver {
 
  private:
   void build(const Vertices& V);
+  void build(const Vertices& V, const PointGrid& grid);
   // V into xyzw_; returns the largest squared move since build().
   double load_positions(const Vertices& V);
 
@@ -96,6 +104,9 @@ class BilateralDisplacementSolver {
   Eigen::RowVector3d origin_;
   int builds_ = 0;
 };
+
+/// The grid BilateralDisplacementSolver(V, ..., params) builds over V.
+PointGrid bilateral_grid(const Vertices& V, BilateralParams params = {});
 
 /// One call: d for every vertex of the mesh, normals from mesh.F.
 ///   returns #V

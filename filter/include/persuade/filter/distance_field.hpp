@@ -51,6 +51,9 @@ class GeodesicDistanceSolver {
   /// Builds the vertex-to-face adjacency. O(#F).
   ///   mesh.V  #V by 3, mesh.F  #F by 3
   explicit GeodesicDistanceSolver(const Mesh& mesh);
+  /// With the faces around each vertex given (vertex_faces(mesh.F, #V));
+  /// the caller keeps `around` alive while the solver is used.
+  GeodesicDistanceSolver(const Mesh& mesh, const VertexFaces& around);
 
   /// Signed boundary distance of one region: −d_b inside, +d_b outside,
   /// +inf outside beyond `outside_limit_in_radii` times the region's r (the
@@ -70,7 +73,8 @@ class GeodesicDistanceSolver {
 
  private:
   const Mesh& mesh_;
-  VertexFaces around_;
+  VertexFaces owned_;  // empty when the caller gave the faces around
+  const VertexFaces& around_;
 };
 
 /// One call: GeodesicDistanceSolver(mesh).distance_field(regions).

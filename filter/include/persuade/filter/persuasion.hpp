@@ -76,6 +76,12 @@ class PersuasionFilter {
   /// the bilateral solver's neighbour lists. `field` must come from the same
   /// mesh, computed with filter_band_radii(options).
   PersuasionFilter(const Mesh& mesh, const DistanceField& field, PersuasionOptions options);
+  /// The same with the parts that do not depend on the regions given, so
+  /// they can be built ahead or shared: `around` = vertex_faces(mesh.F, #V)
+  /// and `grid` = bilateral_grid(mesh.V, options.bilateral) (any PointGrid
+  /// over mesh.V gives the same result). Neither is kept.
+  PersuasionFilter(const Mesh& mesh, const DistanceField& field, PersuasionOptions options,
+                   const VertexFaces& around, const PointGrid& grid);
   ~PersuasionFilter();
   PersuasionFilter(const PersuasionFilter&) = delete;
   PersuasionFilter& operator=(const PersuasionFilter&) = delete;
