@@ -2,12 +2,20 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <functional>
 #include <limits>
+#include <thread>
 
 #include "persuade/core/error.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace persuade::filter {
 namespace {
@@ -63,6 +71,15 @@ class MonotoneQueue {
     ++size_;
   }
 
+  /// The smallest key queued (not empty()): entries below the last key
+  /// popped count at that key.
+  double top_key() {
+    if (buckets_[0].empty()) refill_lowest();
+    return last_value_;
+  }
+  /// The key of the entry popped last.
+  double top_key_popped() const { return last_value_; }
+
   Entry pop() {
     if (buckets_[0].empty()) refill_lowest();
     const Entry e = buckets_[0].back();
@@ -104,6 +121,14 @@ std::string region_label(const std::vector<std::string>& labels, std::size_t k) 
   return k < labels.size() ? "ROI '" + labels[k] + "'" : "ROI " + std::to_string(k + 1);
 }
 
+int beside_threads() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
 }  // namespace
 
 std::int64_t DistanceField::involved_count() const {
@@ -128,6 +153,12 @@ GeodesicDistanceSolver::GeodesicDistanceSolver(const Mesh& mesh, const VertexFac
 
 Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
     const RoiSelection& region, double outside_limit_in_radii) const {
+  return signed_boundary_distance(region, outside_limit_in_radii, nullptr);
+}
+
+Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
+    const RoiSelection& region, double outside_limit_in_radii,
+    const std::function<void()>* beside) const {
   const Eigen::Index n = mesh_.V.rows();
   const auto& inside = region.inside;
   std::vector<double> t(static_cast<std::size_t>(n), kInf);
@@ -157,32 +188,53 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
     }
   }
 
-  // Dijkstra order with fast-marching updates, each side on its own.
+  // Dijkstra order with fast-marching updates, each side on its own. The
+  // outside pass stops at outside_limit_in_radii · r, and r (the largest
+  // inside distance) is known only after the inside pass; but every key the
+  // inside pass has popped is at most r, so the outside pass may already
+  // finish vertices up to outside_limit_in_radii times that key. So the two
+  // passes run side by side, the outside one held back by that gate, and
+  // give exactly the sequential result: each finishes the same vertices in
+  // the same order from the same values (candidates beyond the final limit
+  // queued meanwhile are never finished, and reported as +inf below).
+  // The sides share no vertex: each reads and writes only its own entries
+  // of t and done (inside is tested first).
   std::vector<std::uint8_t> done(static_cast<std::size_t>(n), 0);
-  const auto propagate = [&](std::uint8_t side, double limit) {
+  struct Gate {
+    double allowed;  // finish vertices with keys up to this
+    bool final;      // allowed will not grow: also queue nothing beyond it
+  };
+  const auto propagate = [&](std::uint8_t side, auto&& gate, auto&& on_pop) {
     MonotoneQueue queue;
     for (int v = 0; v < n; ++v) {
       if (at(inside, v) == side && std::isfinite(at(t, v))) queue.push(at(t, v), v);
     }
     while (!queue.empty()) {
+      const Gate g = gate();
+      if (queue.top_key() > g.allowed) {
+        if (g.final) break;
+        std::this_thread::yield();
+        continue;
+      }
       const auto [tu, u] = queue.pop();
       // Stale: u was finished, or improved after this entry was queued.
       if (at(done, u) || tu != at(t, u)) continue;
       at(done, u) = 1;
+      on_pop(queue.top_key_popped());
       const Point pu = pos(u);
       for (const int f : around_.faces(u)) {
         const int* corner = mesh_.F.data() + 3 * static_cast<std::ptrdiff_t>(f);
         for (int k = 0; k < 3; ++k) {
           const int w = corner[k];
-          if (w == u || at(done, w) || at(inside, w) != side) continue;
+          if (w == u || at(inside, w) != side || at(done, w)) continue;
           // x: the face's third corner.
           const int x = corner[0] + corner[1] + corner[2] - u - w;
           const Point pw = pos(w);
           double candidate = tu + (pw - pu).norm();
-          if (at(done, x) && at(inside, x) == side) {
+          if (at(inside, x) == side && at(done, x)) {
             candidate = std::min(candidate, triangle_update(pu, tu, pos(x), at(t, x), pw));
           }
-          if (candidate < at(t, w) && candidate <= limit) {
+          if (candidate < at(t, w) && (!g.final || candidate <= g.allowed)) {
             at(t, w) = candidate;
             queue.push(candidate, w);
           }
@@ -190,13 +242,54 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
       }
     }
   };
-  propagate(1, kInf);
-  double radius = 0;
-  for (int v = 0; v < n; ++v) {
-    if (at(inside, v) && std::isfinite(at(t, v))) radius = std::max(radius, at(t, v));
+  std::atomic<double> inside_key{0.0};
+  std::atomic<bool> inside_done{false};
+  double radius = 0;  // published by inside_done
+  const auto inside_pass = [&] {
+    propagate(
+        1,
+        [] {
+          return Gate{kInf, true};
+        },
+        [&](double key) { inside_key.store(key, std::memory_order_relaxed); });
+    for (int v = 0; v < n; ++v) {
+      if (at(inside, v) && std::isfinite(at(t, v))) radius = std::max(radius, at(t, v));
+    }
+    inside_done.store(true, std::memory_order_release);
+  };
+  const auto outside_pass = [&] {
+    propagate(
+        0,
+        [&] {
+          if (inside_done.load(std::memory_order_acquire))
+            return Gate{outside_limit_in_radii * radius, true};
+          return Gate{outside_limit_in_radii * inside_key.load(std::memory_order_relaxed), false};
+        },
+        [](double) {});
+  };
+  if (beside_threads() > 1) {
+    std::exception_ptr failure;
+    std::thread helper([&] {
+      try {
+#ifdef _OPENMP
+        omp_set_num_threads(1);  // `beside` must not start a second team beside the outside pass
+#endif
+        inside_pass();
+        if (beside) (*beside)();
+      } catch (...) {
+        failure = std::current_exception();
+        inside_done.store(true, std::memory_order_release);  // let the outside pass end
+      }
+    });
+    outside_pass();
+    helper.join();
+    if (failure) std::rethrow_exception(failure);
+  } else {
+    inside_pass();
+    if (beside) (*beside)();
+    outside_pass();
   }
   const double outside_limit = outside_limit_in_radii * radius;
-  propagate(0, outside_limit);
 
   Eigen::VectorXd signed_distance(n);
   for (int v = 0; v < n; ++v) {
@@ -212,7 +305,8 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
 DistanceField GeodesicDistanceSolver::distance_field(const std::vector<RoiSelection>& regions,
                                                      const std::vector<std::string>& labels,
                                                      const std::string& source_name,
-                                                     double band_radii) const {
+                                                     double band_radii,
+                                                     const std::function<void()>& beside) const {
   const Eigen::Index n = mesh_.V.rows();
   DistanceField field;
   field.dist = Eigen::VectorXd::Constant(n, kInf);
@@ -231,7 +325,8 @@ DistanceField GeodesicDistanceSolver::distance_field(const std::vector<RoiSelect
       throw InputError(SourceLocation{source_name, {}, {}},
                        region_label(labels, k) + " covers the whole mesh");
     }
-    const Eigen::VectorXd s = signed_boundary_distance(region, band_radii - 1.0);
+    const Eigen::VectorXd s =
+        signed_boundary_distance(region, band_radii - 1.0, k == 0 && beside ? &beside : nullptr);
     const double r = -s.minCoeff();
     if (!(r > 0)) {
       throw InputError(SourceLocation{source_name, {}, {}},

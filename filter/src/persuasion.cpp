@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <string>
 
 #include "persuade/core/error.hpp"
@@ -307,30 +306,14 @@ PersuadeMeshResult persuade_mesh(const Mesh& mesh, const std::vector<RoiSpec>& r
     names.push_back(k < labels.size() ? labels[k] : regions[k].to_string());
   }
   PersuadeMeshResult result;
-  // The distance field is serial; the other threads build the bilateral
-  // solver's grid meanwhile (it does not depend on the regions).
+  // The distance field runs on two threads at most; the bilateral solver's
+  // grid (independent of the regions) is built beside its outside pass.
   const VertexFaces around = vertex_faces(mesh.F, mesh.V.rows());
   const GeodesicDistanceSolver geodesic(mesh, around);
   PointGrid grid;
-  std::exception_ptr failure[2];
-#pragma omp parallel sections
-  {
-#pragma omp section
-    try {
-      result.field =
-          geodesic.distance_field(selections, names, roi.source_name, filter_band_radii(options));
-    } catch (...) {
-      failure[0] = std::current_exception();
-    }
-#pragma omp section
-    try {
-      grid = bilateral_grid(mesh.V, options.bilateral);
-    } catch (...) {
-      failure[1] = std::current_exception();
-    }
-  }
-  for (const std::exception_ptr& e : failure)
-    if (e) std::rethrow_exception(e);
+  result.field =
+      geodesic.distance_field(selections, names, roi.source_name, filter_band_radii(options),
+                              [&] { grid = bilateral_grid(mesh.V, options.bilateral); });
   PersuasionFilter filter(mesh, result.field, options, around, grid);
   result.V = filter.run(&result.iterations);
   result.delta_c = filter.delta_c();

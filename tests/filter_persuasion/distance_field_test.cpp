@@ -1,6 +1,9 @@
 #include "persuade/filter/distance_field.hpp"
 
 #include <cmath>
+#include <vector>
+
+#include <omp.h>
 
 #include <gtest/gtest.h>
 
@@ -65,6 +68,31 @@ TEST(DistanceField, OnASphereCapFollowsGreatCircles) {
     worst = std::max(worst, std::abs(field.dist[v] - polar));  // dist ≈ geodesic from the pole
   }
   EXPECT_LT(worst, 0.02);
+}
+
+TEST(DistanceField, TwoThreadsGiveExactlyTheOneThreadField) {
+  // The inside and outside passes run side by side on two threads; the
+  // gate must make that the sequential field to the last bit, for a cap
+  // whose band covers most of the sphere and one that covers a little. The
+  // work given to run beside the outside pass runs once either way.
+  const Mesh sphere = make_icosphere(6);
+  for (const double chord : {0.3, 0.8}) {
+    const std::vector<RoiSelection> regions{sphere_roi(sphere, 0, 0, 1, chord)};
+    const GeodesicDistanceSolver solver(sphere);
+    const int threads = omp_get_max_threads();
+    int ran = 0;
+    omp_set_num_threads(1);
+    const DistanceField serial = solver.distance_field(regions, {}, "mesh", 3.0, [&] { ++ran; });
+    omp_set_num_threads(2);
+    const DistanceField side_by_side =
+        solver.distance_field(regions, {}, "mesh", 3.0, [&] { ++ran; });
+    omp_set_num_threads(threads);
+    EXPECT_EQ(ran, 2);
+    EXPECT_EQ(side_by_side.region_radius, serial.region_radius);
+    EXPECT_TRUE((side_by_side.dist.array() == serial.dist.array()).all()) << "chord " << chord;
+    EXPECT_EQ(side_by_side.involved_count(), serial.involved_count());
+    EXPECT_LT(serial.involved_count(), sphere.V.rows());  // the band stopped somewhere
+  }
 }
 
 TEST(DistanceField, SeveralRegionsTakeTheNearest) {

@@ -20,6 +20,7 @@
 // Thread safety: a GeodesicDistanceSolver is immutable after construction;
 // distance_field() may run concurrently.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,12 +67,24 @@ class GeodesicDistanceSolver {
   /// "<source_name>: ROI '<label>' selects no vertex" / "... covers the
   /// whole mesh".
   /// `band_radii` (> 1) sets where propagation stops: dist < band_radii · r.
+  /// `beside`, if given, runs once on the second thread while the first
+  /// region's outside pass runs (work that does not need the field), or
+  /// before that pass with one OpenMP thread.
+  ///
+  /// The inside and outside passes of a region run on two threads when
+  /// OpenMP offers more than one (omp_get_max_threads() at the call), with
+  /// the same result as one after the other.
   DistanceField distance_field(const std::vector<RoiSelection>& regions,
                                const std::vector<std::string>& labels = {},
                                const std::string& source_name = "mesh",
-                               double band_radii = 3.0) const;
+                               double band_radii = 3.0,
+                               const std::function<void()>& beside = {}) const;
 
  private:
+  Eigen::VectorXd signed_boundary_distance(const RoiSelection& region,
+                                           double outside_limit_in_radii,
+                                           const std::function<void()>* beside) const;
+
   const Mesh& mesh_;
   VertexFaces owned_;  // empty when the caller gave the faces around
   const VertexFaces& around_;
