@@ -35,7 +35,20 @@ void validate_mesh(const Mesh& mesh, const std::string& source) {
 
 double bounding_box_diagonal(const Vertices& V) {
   if (V.rows() == 0) return 0.0;
-  return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  // One pass over the rows on all threads (the filter asks several times
+  // per run; Eigen's column-wise reductions walk the row-major matrix
+  // column by column, six passes).
+  double lx = V(0, 0), ly = V(0, 1), lz = V(0, 2), hx = lx, hy = ly, hz = lz;
+#pragma omp parallel for reduction(min : lx, ly, lz) reduction(max : hx, hy, hz)
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    lx = std::min(lx, V(v, 0));
+    ly = std::min(ly, V(v, 1));
+    lz = std::min(lz, V(v, 2));
+    hx = std::max(hx, V(v, 0));
+    hy = std::max(hy, V(v, 1));
+    hz = std::max(hz, V(v, 2));
+  }
+  return Eigen::Vector3d(hx - lx, hy - ly, hz - lz).norm();
 }
 
 MeshDiagnostics diagnose_mesh(const Mesh& mesh) {
