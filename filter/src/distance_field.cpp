@@ -199,15 +199,20 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
   // queued meanwhile are never finished, and reported as +inf below).
   // The sides share no vertex: each reads and writes only its own entries
   // of t and done (inside is tested first).
-  std::vector<std::uint8_t> done(static_cast<std::size_t>(n), 0);
+  // Each side writes its own copy of t and done: inside and outside
+  // vertices are interleaved in memory, and sharing the arrays made the two
+  // threads fight over every cache line (slower than one thread).
+  std::vector<double> t_out = t;
+  std::vector<std::uint8_t> done_in(static_cast<std::size_t>(n), 0), done_out = done_in;
   struct Gate {
     double allowed;  // finish vertices with keys up to this
     bool final;      // allowed will not grow: also queue nothing beyond it
   };
-  const auto propagate = [&](std::uint8_t side, auto&& gate, auto&& on_pop) {
+  const auto propagate = [&](std::uint8_t side, std::vector<double>& times,
+                             std::vector<std::uint8_t>& finished, auto&& gate, auto&& on_pop) {
     MonotoneQueue queue;
     for (int v = 0; v < n; ++v) {
-      if (at(inside, v) == side && std::isfinite(at(t, v))) queue.push(at(t, v), v);
+      if (at(inside, v) == side && std::isfinite(at(times, v))) queue.push(at(times, v), v);
     }
     while (!queue.empty()) {
       const Gate g = gate();
@@ -218,24 +223,24 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
       }
       const auto [tu, u] = queue.pop();
       // Stale: u was finished, or improved after this entry was queued.
-      if (at(done, u) || tu != at(t, u)) continue;
-      at(done, u) = 1;
+      if (at(finished, u) || tu != at(times, u)) continue;
+      at(finished, u) = 1;
       on_pop(queue.top_key_popped());
       const Point pu = pos(u);
       for (const int f : around_.faces(u)) {
         const int* corner = mesh_.F.data() + 3 * static_cast<std::ptrdiff_t>(f);
         for (int k = 0; k < 3; ++k) {
           const int w = corner[k];
-          if (w == u || at(inside, w) != side || at(done, w)) continue;
+          if (w == u || at(inside, w) != side || at(finished, w)) continue;
           // x: the face's third corner.
           const int x = corner[0] + corner[1] + corner[2] - u - w;
           const Point pw = pos(w);
           double candidate = tu + (pw - pu).norm();
-          if (at(inside, x) == side && at(done, x)) {
-            candidate = std::min(candidate, triangle_update(pu, tu, pos(x), at(t, x), pw));
+          if (at(inside, x) == side && at(finished, x)) {
+            candidate = std::min(candidate, triangle_update(pu, tu, pos(x), at(times, x), pw));
           }
-          if (candidate < at(t, w) && (!g.final || candidate <= g.allowed)) {
-            at(t, w) = candidate;
+          if (candidate < at(times, w) && (!g.final || candidate <= g.allowed)) {
+            at(times, w) = candidate;
             queue.push(candidate, w);
           }
         }
@@ -247,7 +252,7 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
   double radius = 0;  // published by inside_done
   const auto inside_pass = [&] {
     propagate(
-        1,
+        1, t, done_in,
         [] {
           return Gate{kInf, true};
         },
@@ -259,7 +264,7 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
   };
   const auto outside_pass = [&] {
     propagate(
-        0,
+        0, t_out, done_out,
         [&] {
           if (inside_done.load(std::memory_order_acquire))
             return Gate{outside_limit_in_radii * radius, true};
@@ -296,7 +301,7 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
     if (at(inside, v)) {
       signed_distance[v] = std::isfinite(at(t, v)) ? -at(t, v) : -radius;
     } else {
-      signed_distance[v] = at(t, v) <= outside_limit ? at(t, v) : kInf;
+      signed_distance[v] = at(t_out, v) <= outside_limit ? at(t_out, v) : kInf;
     }
   }
   return signed_distance;
