@@ -92,6 +92,26 @@ void print_timing(const char* what, const Timing& t, const Timing& baseline) {
               t.cpu_ms, t.cpu_ms / baseline.cpu_ms);
 }
 
+// Where a frame's time goes: the same frames with a glFinish after each
+// phase of the colour pass (RenderOptions::time_phases), median per phase.
+// The finishes cost the overlap of llvmpipe's threads with the caller, so
+// the phases add up to more than the frame times above.
+void phase_figures(Renderer& renderer, int handle, const char* what, int msaa, int reps) {
+  RenderOptions options = full_frame(RenderStyle::lambert, msaa);
+  options.time_phases = true;
+  std::vector<double> draw, resolve, readback, convert;
+  renderer.render(handle, options);  // warm-up
+  for (int i = 0; i < reps; ++i) {
+    const RenderPhaseTimes t = renderer.render(handle, options).phases;
+    draw.push_back(t.draw_ms);
+    resolve.push_back(t.resolve_ms);
+    readback.push_back(t.readback_ms);
+    convert.push_back(t.convert_ms);
+  }
+  std::printf("  phases, %-44s clear+draw %5.1f, resolve %5.1f, readback %4.1f, to RGB %4.1f ms\n",
+              what, median(draw), median(resolve), median(readback), median(convert));
+}
+
 void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* name, int reps) {
   // Baseline: a single small triangle in the middle of the same frame.
   filter::Mesh triangle;
@@ -119,6 +139,9 @@ void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* na
   print_timing("lambert, no MSAA", no_msaa, baseline);
   print_timing("lambert, 4x MSAA + ROI mask pass", with_roi, baseline);
   print_timing("contours, 4x MSAA (per-view kappa_r on the CPU)", contours, baseline);
+  phase_figures(renderer, baseline_handle, "one-triangle frame, 4x MSAA", 4, reps);
+  phase_figures(renderer, handle, "lambert, 4x MSAA", 4, reps);
+  phase_figures(renderer, handle, "lambert, no MSAA", 1, reps);
 }
 
 void curvature_figures(const filter::Mesh& mesh) {

@@ -1,6 +1,7 @@
 #include "persuade/stimulus/renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -43,15 +44,20 @@ void main() {
 }
 )";
 
-// Shaded pass: style 0 lambert, 1 contours, 2 silhouette.
-constexpr const char* kShadeFragment = R"(#version 330 core
+// Shaded pass, compiled once per variant (shade_fragment_source): LAMBERT 1
+// with FLAT 0/1, or LAMBERT 0 for the line styles. llvmpipe runs both sides
+// of a branch on a uniform under a lane mask, so one program with a runtime
+// style switch paid for the contour code in every lambert pixel (about a
+// fifth of the 4x MSAA frame; docs/rendering.md, "Performance").
+// Every image is grey, so the colour target is two-channel (GL_RG8):
+// red = grey, green = coverage (1 on the surface, cleared to 0), which
+// halves the bytes of every sample written, resolved and read back.
+constexpr const char* kShadeFragmentBody = R"(
 in vec3 eye_position;
 in vec3 eye_normal;
 in float roi_value;
 in vec2 contour_value;
 in float n_dot_v;
-uniform int style;
-uniform int flat_shading;
 uniform vec3 light_eye;
 uniform float ambient;
 uniform float diffuse;
@@ -71,27 +77,41 @@ float line_at_zero(float f, float h) {
   return 1.0 - clamp(distance_px - h + 0.5, 0.0, 1.0);
 }
 void main() {
-  if (style == 0) {
-    vec3 n = flat_shading == 1 ? normalize(cross(dFdx(eye_position), dFdy(eye_position)))
-                               : normalize(eye_normal);
-    vec3 to_viewer = -eye_position;
-    if (flat_shading == 1) { if (dot(n, to_viewer) < 0.0) n = -n; }
-    else if (!gl_FrontFacing) n = -n;
-    float intensity = albedo * min(1.0, ambient + diffuse * max(dot(n, light_eye), 0.0));
-    color = vec4(vec3(intensity), 1.0);
-    return;
-  }
+#if LAMBERT
+#if FLAT
+  vec3 n = normalize(cross(dFdx(eye_position), dFdy(eye_position)));
+  if (dot(n, -eye_position) < 0.0) n = -n;
+#else
+  vec3 n = normalize(eye_normal);
+  if (!gl_FrontFacing) n = -n;
+#endif
+  float intensity = albedo * min(1.0, ambient + diffuse * max(dot(n, light_eye), 0.0));
+  color = vec4(intensity, 1.0, 0.0, 1.0);
+#else
   float ink = 0.0;
   if (draw_occluding == 1) ink = max(ink, line_at_zero(n_dot_v, half_width_px));
-  if (style == 1 && draw_suggestive == 1) {
+  if (draw_suggestive == 1) {
     float strength = contour_value.y;
     float fade = clamp((strength - threshold) / threshold, 0.0, 1.0);
     // Only the facing side: at n.v <= 0 the radial curvature is not seen.
     if (n_dot_v > 0.0) ink = max(ink, fade * line_at_zero(contour_value.x, half_width_px));
   }
-  color = vec4(vec3(surface_gray * (1.0 - ink)), 1.0);
+  color = vec4(surface_gray * (1.0 - ink), 1.0, 0.0, 1.0);
+#endif
 }
 )";
+
+enum ShadeVariant { kLambertSmooth, kLambertFlat, kLines, kShadeVariants };
+
+std::string shade_fragment_source(ShadeVariant variant) {
+  return std::string("#version 330 core\n#define LAMBERT ") + (variant == kLines ? "0" : "1") +
+         "\n#define FLAT " + (variant == kLambertFlat ? "1" : "0") + "\n" + kShadeFragmentBody;
+}
+
+ShadeVariant shade_variant(const RenderOptions& o) {
+  if (o.style != RenderStyle::lambert) return kLines;
+  return o.flat_shading ? kLambertFlat : kLambertSmooth;
+}
 
 // Single-sample pass: red = ROI, green = covered.
 constexpr const char* kMaskFragment = R"(#version 330 core
@@ -252,9 +272,10 @@ void set_face_culling(const GpuMesh& g, const CameraSpec& camera, double near_z)
 
 struct Renderer::Impl {
   std::unique_ptr<GlContext> context;
-  gl::Program shade_program, mask_program, value_program;
+  gl::Program shade_programs[kShadeVariants], mask_program, value_program;
   std::vector<std::unique_ptr<GpuMesh>> meshes;
   Targets targets;
+  std::vector<std::uint8_t> grey_coverage;  // readback of the colour pass, reused
   int max_samples = 1;
 
   void ensure_targets(int width, int height, int samples) {
@@ -284,10 +305,10 @@ struct Renderer::Impl {
                        " framebuffer");
       }
     };
-    make_rb(targets.ms_color, GL_RGBA8, samples);
+    make_rb(targets.ms_color, GL_RG8, samples);
     make_rb(targets.ms_depth, GL_DEPTH_COMPONENT32F, samples);
     make_fbo(targets.ms_fbo, targets.ms_color.get(), targets.ms_depth.get());
-    make_rb(targets.resolve_color, GL_RGBA8, 1);
+    make_rb(targets.resolve_color, GL_RG8, 1);
     make_fbo(targets.resolve_fbo, targets.resolve_color.get(), 0);
     make_rb(targets.mask_color, GL_RGBA8, 1);
     make_rb(targets.mask_depth, GL_DEPTH_COMPONENT32F, 1);
@@ -340,9 +361,7 @@ struct Renderer::Impl {
   }
 
   void set_shading_uniforms(const RenderOptions& o) {
-    const GLuint p = shade_program.get();
-    glUniform1i(glGetUniformLocation(p, "style"), int(o.style));
-    glUniform1i(glGetUniformLocation(p, "flat_shading"), o.flat_shading ? 1 : 0);
+    const GLuint p = shade_programs[shade_variant(o)].get();
     Vec3 light = o.light.direction;
     if (!o.light.headlight) {
       const Mat4 view = o.camera.view_matrix();
@@ -357,8 +376,72 @@ struct Renderer::Impl {
     glUniform1f(glGetUniformLocation(p, "surface_gray"), float(o.contours.surface_gray));
     glUniform1f(glGetUniformLocation(p, "half_width_px"), float(0.5 * o.contours.line_width_px));
     glUniform1f(glGetUniformLocation(p, "threshold"), float(o.contours.threshold));
-    glUniform1i(glGetUniformLocation(p, "draw_suggestive"), o.contours.suggestive ? 1 : 0);
+    const bool suggestive = o.style == RenderStyle::contours && o.contours.suggestive;
+    glUniform1i(glGetUniformLocation(p, "draw_suggestive"), suggestive ? 1 : 0);
     glUniform1i(glGetUniformLocation(p, "draw_occluding"), o.contours.occluding ? 1 : 0);
+  }
+
+  // The shaded image: multisampled, resolved into a single-sample buffer,
+  // read back as grey + coverage. With o.time_phases each phase ends in a
+  // glFinish and its wall time goes to result.phases (benchmarks only: the
+  // finishes cost overlap).
+  void draw_colour_pass(GpuMesh& g, const RenderOptions& o, int samples, RenderResult& result) {
+    const int width = o.camera.width, height = o.camera.height;
+    auto last = std::chrono::steady_clock::now();
+    const auto phase_done = [&](double& ms) {
+      if (!o.time_phases) return;
+      glFinish();
+      const auto now = std::chrono::steady_clock::now();
+      ms = std::chrono::duration<double, std::milli>(now - last).count();
+      last = now;
+    };
+    const auto background = float(std::clamp(o.background_gray, 0.0, 1.0));
+    glBindFramebuffer(GL_FRAMEBUFFER, targets.ms_fbo.get());
+    if (samples > 1)
+      glEnable(GL_MULTISAMPLE);
+    else
+      glDisable(GL_MULTISAMPLE);
+    glClearColor(background, 0.0f, 0.0f, 0.0f);  // green 0: not covered
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    set_common_uniforms(shade_programs[shade_variant(o)].get(), o, result.near_z, result.far_z);
+    set_shading_uniforms(o);
+    glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+    phase_done(result.phases.draw_ms);
+    if (samples > 1) {
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
+      glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      phase_done(result.phases.resolve_ms);
+    }
+    gl::check_error("render");
+    grey_coverage.resize(std::size_t(width) * std::size_t(height) * 2);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER,
+                      samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
+    glReadPixels(0, 0, width, height, GL_RG, GL_UNSIGNED_BYTE, grey_coverage.data());
+    phase_done(result.phases.readback_ms);
+    split_grey_coverage(width, height, result);
+    phase_done(result.phases.convert_ms);
+  }
+
+  // Coverage from the colour pass's green (cleared to 0, 1 on the surface):
+  // the resolved fraction of covered samples, >= 1/2 counts.
+  void split_grey_coverage(int width, int height, RenderResult& result) const {
+    result.color = Image(width, height, 3);
+    result.coverage = Image(width, height, 1);
+    for (int y = 0; y < height; ++y) {
+      const std::uint8_t* src =
+          grey_coverage.data() + std::size_t(height - 1 - y) * std::size_t(width) * 2;
+      std::uint8_t* dst = result.color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
+      std::uint8_t* covered = result.coverage.pixels.data() + std::size_t(y) * std::size_t(width);
+      for (int x = 0; x < width; ++x) {
+        dst[3 * x] = dst[3 * x + 1] = dst[3 * x + 2] = src[2 * x];
+        const bool hit = src[2 * x + 1] >= 128;
+        covered[x] = hit ? 255 : 0;
+        result.covered_pixels += hit ? 1 : 0;
+      }
+    }
   }
 
   RenderResult render(GpuMesh& g, const RenderOptions& o, const VertexSelection* roi_vertices,
@@ -369,7 +452,10 @@ struct Renderer::Impl {
 
 Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>()) {
   impl_->context = create_offscreen_context(backend);
-  impl_->shade_program.reset(gl::build_program(kVertexShader, kShadeFragment));
+  for (int v = 0; v < kShadeVariants; ++v) {
+    impl_->shade_programs[v].reset(
+        gl::build_program(kVertexShader, shade_fragment_source(ShadeVariant(v))));
+  }
   impl_->mask_program.reset(gl::build_program(kVertexShader, kMaskFragment));
   impl_->value_program.reset(gl::build_program(kVertexShader, kValueFragment));
   glGetIntegerv(GL_MAX_SAMPLES, &impl_->max_samples);
@@ -542,49 +628,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
   glDisable(GL_BLEND);
   glViewport(0, 0, width, height);
 
-  // Shaded image, multisampled, resolved into a single-sample buffer.
-  const auto background = float(std::clamp(o.background_gray, 0.0, 1.0));
-  glBindFramebuffer(GL_FRAMEBUFFER, targets.ms_fbo.get());
-  if (samples > 1)
-    glEnable(GL_MULTISAMPLE);
-  else
-    glDisable(GL_MULTISAMPLE);
-  glClearColor(background, background, background, 0.0f);  // alpha 0: not covered
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  set_common_uniforms(shade_program.get(), o, result.near_z, result.far_z);
-  set_shading_uniforms(o);
-  glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
-  if (samples > 1) {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
-    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  }
-  gl::check_error("render");
-
-  const auto pixel_count = std::size_t(width) * std::size_t(height);
-  std::vector<std::uint8_t> rgba(pixel_count * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER,
-                    samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  // Coverage from the colour pass's alpha (cleared to 0, 1 on the surface):
-  // the resolved fraction of covered samples, >= 1/2 counts.
-  result.color = Image(width, height, 3);
-  result.coverage = Image(width, height, 1);
-  for (int y = 0; y < height; ++y) {
-    const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
-    std::uint8_t* dst = result.color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
-    std::uint8_t* covered = result.coverage.pixels.data() + std::size_t(y) * std::size_t(width);
-    for (int x = 0; x < width; ++x) {
-      dst[3 * x] = src[4 * x];
-      dst[3 * x + 1] = src[4 * x + 1];
-      dst[3 * x + 2] = src[4 * x + 2];
-      const bool hit = src[4 * x + 3] >= 128;
-      covered[x] = hit ? 255 : 0;
-      result.covered_pixels += hit ? 1 : 0;
-    }
-  }
+  draw_colour_pass(g, o, samples, result);
   if (result.covered_pixels == 0) throw InputError("the camera sees nothing of the mesh");
 
   // The ROI mask and the depth need a second, single-sample pass (pixel
@@ -601,6 +645,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
     glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.mask_fbo.get());
   }
   if (want_roi) {
+    std::vector<std::uint8_t> rgba(std::size_t(width) * std::size_t(height) * 4);
     glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
     result.roi_mask = Image(width, height, 1);
     for (int y = 0; y < height; ++y) {

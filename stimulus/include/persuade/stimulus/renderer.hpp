@@ -79,6 +79,17 @@ struct RenderOptions {
   double albedo_gray = 1.0;  ///< surface reflectance multiplying I
   ContourOptions contours;
   bool keep_depth = false;  ///< fill RenderResult::view_depth
+  /// Benchmarks only: a glFinish after each phase of the colour pass and
+  /// its wall time in RenderResult::phases (the finishes cost overlap).
+  bool time_phases = false;
+};
+
+/// Wall time (ms) of the colour pass's phases, with RenderOptions::time_phases.
+struct RenderPhaseTimes {
+  double draw_ms = 0;      ///< clear + draw (llvmpipe rasterises when flushed)
+  double resolve_ms = 0;   ///< MSAA resolve blit; 0 without MSAA
+  double readback_ms = 0;  ///< glReadPixels of grey + coverage
+  double convert_ms = 0;   ///< into RenderResult::color and coverage on the CPU
 };
 
 /// Which vertices are in the region of interest: #V bytes, non-zero = ROI.
@@ -96,6 +107,7 @@ struct RenderResult {
   std::int64_t covered_pixels = 0;
   std::int64_t roi_pixels = 0;
   double near_z = 0, far_z = 0;  ///< clip planes used
+  RenderPhaseTimes phases;       ///< only with RenderOptions::time_phases
 };
 
 /// Near/far planes that enclose a bounding sphere (centre, radius) seen from
