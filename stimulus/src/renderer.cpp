@@ -147,6 +147,7 @@ struct GpuMesh {
   gl::Buffer positions, normals, indices, roi, contour;
   GLsizei index_count = 0;
   Vec3 center;
+  Vec3 box_lo, box_hi;  // axis-aligned bounding box, for the screen footprint
   double radius = 0;
   double diagonal = 0;
   bool closed_outward = false;             // MeshDiagnostics::closed_and_outward
@@ -202,6 +203,63 @@ void set_vec3(GLuint program, const char* name, const Vec3& v) {
 
 Vec3 view_forward(const CameraSpec& camera) {
   return normalized(camera.target - camera.eye);
+}
+
+// Pixels [x0, x1) x [y0, y1) in GL window coordinates (y up).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+// The pixels a mesh inside the box [lo, hi] can touch: the bounding
+// rectangle of the projected box corners (the projection of a box wholly in
+// front of the eye lies in the hull of its projected corners), widened by a
+// pixel for float rounding and clamped to the image. The whole image when a
+// corner is not in front of the eye (its projection is unbounded then).
+PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
+  const double w = camera.width, h = camera.height;
+  double u0 = w, u1 = 0, v0 = h, v1 = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const ProjectedPoint q = camera.project({corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y,
+                                             corner & 4 ? hi.z : lo.z});
+    if (!q.in_front) return {0, 0, camera.width, camera.height};
+    u0 = std::min(u0, q.u);
+    u1 = std::max(u1, q.u);
+    v0 = std::min(v0, q.v);
+    v1 = std::max(v1, q.v);
+  }
+  const auto clamp_to = [](double x, double limit) { return int(std::clamp(x, 0.0, limit)); };
+  // v runs down from the top row; GL's y runs up from the bottom row.
+  return {clamp_to(std::floor(u0) - 1, w), clamp_to(std::floor(h - v1) - 1, h),
+          clamp_to(std::ceil(u1) + 1, w), clamp_to(std::ceil(h - v0) + 1, h)};
+}
+
+// The colour pass's readback (grey, coverage; bottom row first, as GL reads)
+// into the RGB image and the coverage mask (top row first); returns the
+// covered pixel count. Coverage is the resolved fraction of covered samples
+// (green, cleared to 0, 1 on the surface): >= 1/2 counts. Loads go to
+// locals and the count to a register: stores through uint8_t pointers alias
+// everything, and the per-byte reloads made this loop 2-3 ms a frame.
+std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color,
+                                 Image& coverage) {
+  const int width = color.width, height = color.height;
+  std::int64_t covered_pixels = 0;
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* in = grey_coverage + std::size_t(height - 1 - y) * std::size_t(width) * 2;
+    std::uint8_t* rgb = color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
+    std::uint8_t* mask = coverage.pixels.data() + std::size_t(y) * std::size_t(width);
+    int row_covered = 0;
+    for (int x = 0; x < width; ++x) {
+      const std::uint8_t grey = in[2 * x];
+      const int hit = in[2 * x + 1] >> 7;
+      rgb[3 * x] = grey;
+      rgb[3 * x + 1] = grey;
+      rgb[3 * x + 2] = grey;
+      mask[x] = std::uint8_t(-hit);  // 255 or 0
+      row_covered += hit;
+    }
+    covered_pixels += row_covered;
+  }
+  return covered_pixels;
 }
 
 }  // namespace
@@ -409,9 +467,15 @@ struct Renderer::Impl {
     glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
     phase_done(result.phases.draw_ms);
     if (samples > 1) {
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
+      // Only the mesh's footprint is resolved: llvmpipe's resolve costs
+      // ~10 ns a pixel, and outside the footprint every sample holds the
+      // clear colour, which a single-sample clear writes byte for byte.
+      const PixelRect r = footprint(o.camera, g.box_lo, g.box_hi);
       glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
-      glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
+      glBlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
       phase_done(result.phases.resolve_ms);
     }
     gl::check_error("render");
@@ -421,27 +485,10 @@ struct Renderer::Impl {
                       samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
     glReadPixels(0, 0, width, height, GL_RG, GL_UNSIGNED_BYTE, grey_coverage.data());
     phase_done(result.phases.readback_ms);
-    split_grey_coverage(width, height, result);
-    phase_done(result.phases.convert_ms);
-  }
-
-  // Coverage from the colour pass's green (cleared to 0, 1 on the surface):
-  // the resolved fraction of covered samples, >= 1/2 counts.
-  void split_grey_coverage(int width, int height, RenderResult& result) const {
     result.color = Image(width, height, 3);
     result.coverage = Image(width, height, 1);
-    for (int y = 0; y < height; ++y) {
-      const std::uint8_t* src =
-          grey_coverage.data() + std::size_t(height - 1 - y) * std::size_t(width) * 2;
-      std::uint8_t* dst = result.color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
-      std::uint8_t* covered = result.coverage.pixels.data() + std::size_t(y) * std::size_t(width);
-      for (int x = 0; x < width; ++x) {
-        dst[3 * x] = dst[3 * x + 1] = dst[3 * x + 2] = src[2 * x];
-        const bool hit = src[2 * x + 1] >= 128;
-        covered[x] = hit ? 255 : 0;
-        result.covered_pixels += hit ? 1 : 0;
-      }
-    }
+    result.covered_pixels = split_grey_coverage(grey_coverage.data(), result.color, result.coverage);
+    phase_done(result.phases.convert_ms);
   }
 
   RenderResult render(GpuMesh& g, const RenderOptions& o, const VertexSelection* roi_vertices,
@@ -484,6 +531,11 @@ int Renderer::upload(const filter::Mesh& mesh) {
   auto g = std::make_unique<GpuMesh>();
   g->mesh = mesh;
   bounding_sphere(mesh.V, g->center, g->radius);
+  if (mesh.vertex_count() > 0) {
+    const Eigen::RowVector3d lo = mesh.V.colwise().minCoeff(), hi = mesh.V.colwise().maxCoeff();
+    g->box_lo = {lo[0], lo[1], lo[2]};
+    g->box_hi = {hi[0], hi[1], hi[2]};
+  }
   g->diagonal = 2.0 * g->radius;
   g->vao.reset(gl::gen_vertex_array());
   g->positions.reset(gl::gen_buffer());

@@ -106,6 +106,47 @@ TEST(LambertRendering, FlatShadedCubeShowsThreeFaceIntensities) {
   EXPECT_EQ(rounded, expected);
 }
 
+// MSAA must blend the silhouette and nothing else, all round the mesh,
+// also where it leaves the image (only the mesh's screen footprint is
+// resolved; renderer.cpp, footprint). A white sphere on black, seen
+// orthographically, so its outline is a circle: pixels more than a pixel
+// from it are exactly 0 or 255, and those within 0.35 px are blends (the
+// four samples straddle the edge there). With --msaa 1 nothing is blended.
+int count_blends(const Image& image, const std::vector<std::pair<int, int>>& pixels) {
+  int n = 0;
+  for (const auto& [x, y] : pixels) n += image.at(x, y) != 0 && image.at(x, y) != 255;
+  return n;
+}
+
+TEST(AntiAliasing, MsaaBlendsOnlyTheSilhouetteIncludingWhereItLeavesTheImage) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=0,0,4;target=0,0,0;up=0,1,0;ortho=2.5;size=200x160");
+  options.background_gray = 0.0;
+  options.ambient = 1.0;
+  options.diffuse = 0.0;
+  const Vec3 centre{1.2, 0.9, 0.0};  // the circle crosses the right and top borders
+  const double radius = 0.5;
+  const auto mesh = make_sphere(radius, 5, centre.x, centre.y, centre.z);
+  const RenderResult aa = shared_renderer().render(mesh, options);
+  options.msaa_samples = 1;
+  const RenderResult aliased = shared_renderer().render(mesh, options);
+  const ProjectedPoint c = options.camera.project(centre);
+  const double radius_px = radius / 2.5 * 160;
+  std::vector<std::pair<int, int>> near_edge;
+  int wrong_away = 0;
+  for (int y = 0; y < 160; ++y) {
+    for (int x = 0; x < 200; ++x) {
+      const double d = std::hypot(x + 0.5 - c.u, y + 0.5 - c.v) - radius_px;
+      if (std::abs(d) < 0.35) near_edge.emplace_back(x, y);
+      if (std::abs(d) > 1.0) wrong_away += aa.color.at(x, y) != (d < 0 ? 255 : 0);
+    }
+  }
+  ASSERT_GT(near_edge.size(), 50u);
+  EXPECT_EQ(wrong_away, 0);
+  EXPECT_GE(count_blends(aa.color, near_edge), int(0.9 * double(near_edge.size())));
+  EXPECT_EQ(count_blends(aliased.color, near_edge), 0);
+}
+
 // Back faces are culled only for closed, outward-oriented meshes seen from
 // outside (renderer.cpp, set_face_culling); these pin the cases where
 // culling would be wrong.
