@@ -262,6 +262,24 @@ std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color
   return covered_pixels;
 }
 
+// Multisample counts the driver offers for the GL_RG8 colour target,
+// ascending (ARB_internalformat_query, core in 4.2 and offered by Mesa in
+// 3.3 contexts); without the query, the powers of two up to GL_MAX_SAMPLES.
+std::vector<int> supported_sample_counts() {
+  GLint count = 0;
+  glGetInternalformativ(GL_RENDERBUFFER, GL_RG8, GL_NUM_SAMPLE_COUNTS, 1, &count);
+  std::vector<int> counts(std::size_t(std::max(count, 0)), 0);
+  if (count > 0) glGetInternalformativ(GL_RENDERBUFFER, GL_RG8, GL_SAMPLES, count, counts.data());
+  if (glGetError() != GL_NO_ERROR || count <= 0) {
+    GLint max_samples = 1;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    counts.clear();
+    for (int n = 2; n <= max_samples; n *= 2) counts.push_back(n);
+  }
+  std::sort(counts.begin(), counts.end());
+  return counts;
+}
+
 }  // namespace
 
 RenderStyle parse_render_style(std::string_view name) {
@@ -334,7 +352,16 @@ struct Renderer::Impl {
   std::vector<std::unique_ptr<GpuMesh>> meshes;
   Targets targets;
   std::vector<std::uint8_t> grey_coverage;  // readback of the colour pass, reused
-  int max_samples = 1;
+  std::vector<int> sample_counts;  // multisample counts of GL_RG8, ascending
+
+  // The count the driver allocates for `requested` samples: the smallest it
+  // supports at or above the request (Mesa's rule; llvmpipe offers only 4,
+  // so 2 and 3 render as 4), the largest above that, 1 for <= 1.
+  int samples_for(int requested) const {
+    if (requested <= 1 || sample_counts.empty()) return 1;
+    const auto at_least = std::lower_bound(sample_counts.begin(), sample_counts.end(), requested);
+    return at_least != sample_counts.end() ? *at_least : sample_counts.back();
+  }
 
   void ensure_targets(int width, int height, int samples) {
     if (targets.width == width && targets.height == height && targets.samples == samples) return;
@@ -505,7 +532,7 @@ Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>()) {
   }
   impl_->mask_program.reset(gl::build_program(kVertexShader, kMaskFragment));
   impl_->value_program.reset(gl::build_program(kVertexShader, kValueFragment));
-  glGetIntegerv(GL_MAX_SAMPLES, &impl_->max_samples);
+  impl_->sample_counts = supported_sample_counts();
   gl::check_error("renderer setup");
 }
 
@@ -523,7 +550,7 @@ std::string Renderer::gl_version() const {
   return impl_->context->version();
 }
 int Renderer::effective_samples(int requested) const {
-  return std::clamp(requested, 1, std::max(1, impl_->max_samples));
+  return impl_->samples_for(requested);
 }
 
 int Renderer::upload(const filter::Mesh& mesh) {
@@ -602,7 +629,7 @@ std::vector<float> Renderer::Impl::render_values(GpuMesh& g, const RenderOptions
                    std::to_string(g.mesh.vertex_count()) + " vertices");
   }
   const int width = o.camera.width, height = o.camera.height;
-  ensure_targets(width, height, std::clamp(o.msaa_samples, 1, std::max(1, max_samples)));
+  ensure_targets(width, height, samples_for(o.msaa_samples));
   double near_z = 0, far_z = 0;
   choose_clip_planes(o.camera, g.center, g.radius, near_z, far_z);
   glBindVertexArray(g.vao.get());
@@ -661,7 +688,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
     throw RunError("render: screen_roi must be a circle or rect spec");
   }
   const int width = o.camera.width, height = o.camera.height;
-  const int samples = std::clamp(o.msaa_samples, 1, std::max(1, max_samples));
+  const int samples = samples_for(o.msaa_samples);
   ensure_targets(width, height, samples);
   RenderResult result;
   choose_clip_planes(o.camera, g.center, g.radius, result.near_z, result.far_z);

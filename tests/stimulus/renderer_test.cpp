@@ -147,6 +147,28 @@ TEST(AntiAliasing, MsaaBlendsOnlyTheSilhouetteIncludingWhereItLeavesTheImage) {
   EXPECT_EQ(count_blends(aliased.color, near_edge), 0);
 }
 
+// The sample count reported (`persuade render --json`, msaa_samples) is the
+// one rendered: two requests give the same image exactly when they map to
+// the same count (llvmpipe renders 2 and 3 as 4).
+TEST(AntiAliasing, EffectiveSamplesNameTheCountRendered) {
+  RenderOptions options;
+  options.camera = CameraSpec::parse("eye=2,1.5,3;target=0,0,0;up=0,1,0;fov=35;size=160x120");
+  const auto torus = make_torus(1.0, 0.35, 96, 48);
+  Renderer& renderer = shared_renderer();
+  std::vector<std::pair<int, std::vector<std::uint8_t>>> by_request;
+  for (int n : {1, 2, 3, 4, 8}) {
+    options.msaa_samples = n;
+    by_request.emplace_back(renderer.effective_samples(n), renderer.render(torus, options).color.pixels);
+    EXPECT_EQ(renderer.effective_samples(by_request.back().first), by_request.back().first);
+  }
+  EXPECT_EQ(renderer.effective_samples(1), 1);
+  for (const auto& [samples_a, image_a] : by_request) {
+    for (const auto& [samples_b, image_b] : by_request) {
+      EXPECT_EQ(samples_a == samples_b, image_a == image_b) << samples_a << " vs " << samples_b;
+    }
+  }
+}
+
 // Back faces are culled only for closed, outward-oriented meshes seen from
 // outside (renderer.cpp, set_face_culling); these pin the cases where
 // culling would be wrong.

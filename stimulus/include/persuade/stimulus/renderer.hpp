@@ -12,7 +12,8 @@
 //   lighting): a grey of intensity I in [0, 1] is written as round(255 I).
 //   PNGs carry no gAMA/sRGB chunk.
 // - Anti-aliasing: colour images use MSAA with `msaa_samples` samples
-//   (default 4, clamped to GL_MAX_SAMPLES; 1 disables it). Coverage comes
+//   (default 4; 1 disables it; the driver's nearest supported count at or
+//   above the request, see effective_samples(): llvmpipe offers only 4). Coverage comes
 //   from the same pass (a pixel counts when at least half its samples are on
 //   the mesh; the pixel centre with msaa 1). The ROI mask and depth come from
 //   a second, single-sample pass (pixel centres, never blended) that runs
@@ -168,7 +169,9 @@ class Renderer {
   /// GL_RENDERER / GL_VERSION strings of the context.
   std::string gl_renderer() const;
   std::string gl_version() const;
-  /// The MSAA sample count actually used for `requested` samples.
+  /// The MSAA sample count actually used for `requested` samples: the
+  /// smallest count the driver supports at or above it (llvmpipe: only 4),
+  /// the largest supported above that, 1 for requested <= 1.
   int effective_samples(int requested) const;
 
  private:
