@@ -48,7 +48,8 @@ void main() {
 // with FLAT 0/1, or LAMBERT 0 for the line styles. llvmpipe runs both sides
 // of a branch on a uniform under a lane mask, so one program with a runtime
 // style switch paid for the contour code in every lambert pixel (about a
-// fifth of the 4x MSAA frame; docs/rendering.md, "Performance").
+// fifth of the 4x MSAA draw; docs/rendering.md, "Where the 4x MSAA frame's
+// time goes").
 // Every image is grey, so the colour target is two-channel (GL_RG8):
 // red = grey, green = coverage (1 on the surface, cleared to 0), which
 // halves the bytes of every sample written, resolved and read back.
@@ -236,9 +237,8 @@ PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
 // The colour pass's readback (grey, coverage; bottom row first, as GL reads)
 // into the RGB image and the coverage mask (top row first); returns the
 // covered pixel count. Coverage is the resolved fraction of covered samples
-// (green, cleared to 0, 1 on the surface): >= 1/2 counts. Loads go to
-// locals and the count to a register: stores through uint8_t pointers alias
-// everything, and the per-byte reloads made this loop 2-3 ms a frame.
+// (green, cleared to 0, 1 on the surface): >= 1/2 counts. The count is
+// kept per row in a local: stores through uint8_t pointers may alias it.
 std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color,
                                  Image& coverage) {
   const int width = color.width, height = color.height;
