@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <thread>
 
 #include <Eigen/Geometry>
 
@@ -239,11 +240,11 @@ PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
 // covered pixel count. Coverage is the resolved fraction of covered samples
 // (green, cleared to 0, 1 on the surface): >= 1/2 counts. The count is
 // kept per row in a local: stores through uint8_t pointers may alias it.
-std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color,
-                                 Image& coverage) {
+std::int64_t split_rows(const std::uint8_t* grey_coverage, Image& color, Image& coverage,
+                        int y_begin, int y_end) {
   const int width = color.width, height = color.height;
   std::int64_t covered_pixels = 0;
-  for (int y = 0; y < height; ++y) {
+  for (int y = y_begin; y < y_end; ++y) {
     const std::uint8_t* in = grey_coverage + std::size_t(height - 1 - y) * std::size_t(width) * 2;
     std::uint8_t* rgb = color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
     std::uint8_t* mask = coverage.pixels.data() + std::size_t(y) * std::size_t(width);
@@ -260,6 +261,17 @@ std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color
     covered_pixels += row_covered;
   }
   return covered_pixels;
+}
+
+// Half the rows on a helper thread: llvmpipe's threads are idle by now.
+std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color,
+                                 Image& coverage) {
+  const int half = color.height / 2;
+  std::int64_t top = 0;
+  std::thread helper([&] { top = split_rows(grey_coverage, color, coverage, 0, half); });
+  const std::int64_t bottom = split_rows(grey_coverage, color, coverage, half, color.height);
+  helper.join();
+  return top + bottom;
 }
 
 // Multisample counts the driver offers for the GL_RG8 colour target,
