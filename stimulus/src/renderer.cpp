@@ -1,9 +1,11 @@
 #include "persuade/stimulus/renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <thread>
 
 #include <Eigen/Geometry>
 
@@ -43,15 +45,21 @@ void main() {
 }
 )";
 
-// Shaded pass: style 0 lambert, 1 contours, 2 silhouette.
-constexpr const char* kShadeFragment = R"(#version 330 core
+// Shaded pass, compiled once per variant (shade_fragment_source): LAMBERT 1
+// with FLAT 0/1, or LAMBERT 0 for the line styles. llvmpipe runs both sides
+// of a branch on a uniform under a lane mask, so one program with a runtime
+// style switch paid for the contour code in every lambert pixel (about a
+// fifth of the 4x MSAA draw; docs/rendering.md, "Where the 4x MSAA frame's
+// time goes").
+// Every image is grey, so the colour target is two-channel (GL_RG8):
+// red = grey, green = coverage (1 on the surface, cleared to 0), which
+// halves the bytes of every sample written, resolved and read back.
+constexpr const char* kShadeFragmentBody = R"(
 in vec3 eye_position;
 in vec3 eye_normal;
 in float roi_value;
 in vec2 contour_value;
 in float n_dot_v;
-uniform int style;
-uniform int flat_shading;
 uniform vec3 light_eye;
 uniform float ambient;
 uniform float diffuse;
@@ -71,27 +79,41 @@ float line_at_zero(float f, float h) {
   return 1.0 - clamp(distance_px - h + 0.5, 0.0, 1.0);
 }
 void main() {
-  if (style == 0) {
-    vec3 n = flat_shading == 1 ? normalize(cross(dFdx(eye_position), dFdy(eye_position)))
-                               : normalize(eye_normal);
-    vec3 to_viewer = -eye_position;
-    if (flat_shading == 1) { if (dot(n, to_viewer) < 0.0) n = -n; }
-    else if (!gl_FrontFacing) n = -n;
-    float intensity = albedo * min(1.0, ambient + diffuse * max(dot(n, light_eye), 0.0));
-    color = vec4(vec3(intensity), 1.0);
-    return;
-  }
+#if LAMBERT
+#if FLAT
+  vec3 n = normalize(cross(dFdx(eye_position), dFdy(eye_position)));
+  if (dot(n, -eye_position) < 0.0) n = -n;
+#else
+  vec3 n = normalize(eye_normal);
+  if (!gl_FrontFacing) n = -n;
+#endif
+  float intensity = albedo * min(1.0, ambient + diffuse * max(dot(n, light_eye), 0.0));
+  color = vec4(intensity, 1.0, 0.0, 1.0);
+#else
   float ink = 0.0;
   if (draw_occluding == 1) ink = max(ink, line_at_zero(n_dot_v, half_width_px));
-  if (style == 1 && draw_suggestive == 1) {
+  if (draw_suggestive == 1) {
     float strength = contour_value.y;
     float fade = clamp((strength - threshold) / threshold, 0.0, 1.0);
     // Only the facing side: at n.v <= 0 the radial curvature is not seen.
     if (n_dot_v > 0.0) ink = max(ink, fade * line_at_zero(contour_value.x, half_width_px));
   }
-  color = vec4(vec3(surface_gray * (1.0 - ink)), 1.0);
+  color = vec4(surface_gray * (1.0 - ink), 1.0, 0.0, 1.0);
+#endif
 }
 )";
+
+enum ShadeVariant { kLambertSmooth, kLambertFlat, kLines, kShadeVariants };
+
+std::string shade_fragment_source(ShadeVariant variant) {
+  return std::string("#version 330 core\n#define LAMBERT ") + (variant == kLines ? "0" : "1") +
+         "\n#define FLAT " + (variant == kLambertFlat ? "1" : "0") + "\n" + kShadeFragmentBody;
+}
+
+ShadeVariant shade_variant(const RenderOptions& o) {
+  if (o.style != RenderStyle::lambert) return kLines;
+  return o.flat_shading ? kLambertFlat : kLambertSmooth;
+}
 
 // Single-sample pass: red = ROI, green = covered.
 constexpr const char* kMaskFragment = R"(#version 330 core
@@ -127,6 +149,7 @@ struct GpuMesh {
   gl::Buffer positions, normals, indices, roi, contour;
   GLsizei index_count = 0;
   Vec3 center;
+  Vec3 box_lo, box_hi;  // axis-aligned bounding box, for the screen footprint
   double radius = 0;
   double diagonal = 0;
   bool closed_outward = false;             // MeshDiagnostics::closed_and_outward
@@ -182,6 +205,91 @@ void set_vec3(GLuint program, const char* name, const Vec3& v) {
 
 Vec3 view_forward(const CameraSpec& camera) {
   return normalized(camera.target - camera.eye);
+}
+
+// Pixels [x0, x1) x [y0, y1) in GL window coordinates (y up).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+// The pixels a mesh inside the box [lo, hi] can touch: the bounding
+// rectangle of the projected box corners (the projection of a box wholly in
+// front of the eye lies in the hull of its projected corners), widened by a
+// pixel for float rounding and clamped to the image. The whole image when a
+// corner is not in front of the eye (its projection is unbounded then).
+PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
+  const double w = camera.width, h = camera.height;
+  double u0 = w, u1 = 0, v0 = h, v1 = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const ProjectedPoint q = camera.project({corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y,
+                                             corner & 4 ? hi.z : lo.z});
+    if (!q.in_front) return {0, 0, camera.width, camera.height};
+    u0 = std::min(u0, q.u);
+    u1 = std::max(u1, q.u);
+    v0 = std::min(v0, q.v);
+    v1 = std::max(v1, q.v);
+  }
+  const auto clamp_to = [](double x, double limit) { return int(std::clamp(x, 0.0, limit)); };
+  // v runs down from the top row; GL's y runs up from the bottom row.
+  return {clamp_to(std::floor(u0) - 1, w), clamp_to(std::floor(h - v1) - 1, h),
+          clamp_to(std::ceil(u1) + 1, w), clamp_to(std::ceil(h - v0) + 1, h)};
+}
+
+// The colour pass's readback (grey, coverage; bottom row first, as GL reads)
+// into the RGB image and the coverage mask (top row first); returns the
+// covered pixel count. Coverage is the resolved fraction of covered samples
+// (green, cleared to 0, 1 on the surface): >= 1/2 counts. The count is
+// kept per row in a local: stores through uint8_t pointers may alias it.
+std::int64_t split_rows(const std::uint8_t* grey_coverage, Image& color, Image& coverage,
+                        int y_begin, int y_end) {
+  const int width = color.width, height = color.height;
+  std::int64_t covered_pixels = 0;
+  for (int y = y_begin; y < y_end; ++y) {
+    const std::uint8_t* in = grey_coverage + std::size_t(height - 1 - y) * std::size_t(width) * 2;
+    std::uint8_t* rgb = color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
+    std::uint8_t* mask = coverage.pixels.data() + std::size_t(y) * std::size_t(width);
+    int row_covered = 0;
+    for (int x = 0; x < width; ++x) {
+      const std::uint8_t grey = in[2 * x];
+      const int hit = in[2 * x + 1] >> 7;
+      rgb[3 * x] = grey;
+      rgb[3 * x + 1] = grey;
+      rgb[3 * x + 2] = grey;
+      mask[x] = std::uint8_t(-hit);  // 255 or 0
+      row_covered += hit;
+    }
+    covered_pixels += row_covered;
+  }
+  return covered_pixels;
+}
+
+// Half the rows on a helper thread: llvmpipe's threads are idle by now.
+std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color,
+                                 Image& coverage) {
+  const int half = color.height / 2;
+  std::int64_t top = 0;
+  std::thread helper([&] { top = split_rows(grey_coverage, color, coverage, 0, half); });
+  const std::int64_t bottom = split_rows(grey_coverage, color, coverage, half, color.height);
+  helper.join();
+  return top + bottom;
+}
+
+// Multisample counts the driver offers for the GL_RG8 colour target,
+// ascending (ARB_internalformat_query, core in 4.2 and offered by Mesa in
+// 3.3 contexts); without the query, the powers of two up to GL_MAX_SAMPLES.
+std::vector<int> supported_sample_counts() {
+  GLint count = 0;
+  glGetInternalformativ(GL_RENDERBUFFER, GL_RG8, GL_NUM_SAMPLE_COUNTS, 1, &count);
+  std::vector<int> counts(std::size_t(std::max(count, 0)), 0);
+  if (count > 0) glGetInternalformativ(GL_RENDERBUFFER, GL_RG8, GL_SAMPLES, count, counts.data());
+  if (glGetError() != GL_NO_ERROR || count <= 0) {
+    GLint max_samples = 1;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    counts.clear();
+    for (int n = 2; n <= max_samples; n *= 2) counts.push_back(n);
+  }
+  std::sort(counts.begin(), counts.end());
+  return counts;
 }
 
 }  // namespace
@@ -252,10 +360,20 @@ void set_face_culling(const GpuMesh& g, const CameraSpec& camera, double near_z)
 
 struct Renderer::Impl {
   std::unique_ptr<GlContext> context;
-  gl::Program shade_program, mask_program, value_program;
+  gl::Program shade_programs[kShadeVariants], mask_program, value_program;
   std::vector<std::unique_ptr<GpuMesh>> meshes;
   Targets targets;
-  int max_samples = 1;
+  std::vector<std::uint8_t> grey_coverage;  // readback of the colour pass, reused
+  std::vector<int> sample_counts;  // multisample counts of GL_RG8, ascending
+
+  // The count the driver allocates for `requested` samples: the smallest it
+  // supports at or above the request (Mesa's rule; llvmpipe offers only 4,
+  // so 2 and 3 render as 4), the largest above that, 1 for <= 1.
+  int samples_for(int requested) const {
+    if (requested <= 1 || sample_counts.empty()) return 1;
+    const auto at_least = std::lower_bound(sample_counts.begin(), sample_counts.end(), requested);
+    return at_least != sample_counts.end() ? *at_least : sample_counts.back();
+  }
 
   void ensure_targets(int width, int height, int samples) {
     if (targets.width == width && targets.height == height && targets.samples == samples) return;
@@ -284,10 +402,10 @@ struct Renderer::Impl {
                        " framebuffer");
       }
     };
-    make_rb(targets.ms_color, GL_RGBA8, samples);
+    make_rb(targets.ms_color, GL_RG8, samples);
     make_rb(targets.ms_depth, GL_DEPTH_COMPONENT32F, samples);
     make_fbo(targets.ms_fbo, targets.ms_color.get(), targets.ms_depth.get());
-    make_rb(targets.resolve_color, GL_RGBA8, 1);
+    make_rb(targets.resolve_color, GL_RG8, 1);
     make_fbo(targets.resolve_fbo, targets.resolve_color.get(), 0);
     make_rb(targets.mask_color, GL_RGBA8, 1);
     make_rb(targets.mask_depth, GL_DEPTH_COMPONENT32F, 1);
@@ -340,9 +458,7 @@ struct Renderer::Impl {
   }
 
   void set_shading_uniforms(const RenderOptions& o) {
-    const GLuint p = shade_program.get();
-    glUniform1i(glGetUniformLocation(p, "style"), int(o.style));
-    glUniform1i(glGetUniformLocation(p, "flat_shading"), o.flat_shading ? 1 : 0);
+    const GLuint p = shade_programs[shade_variant(o)].get();
     Vec3 light = o.light.direction;
     if (!o.light.headlight) {
       const Mat4 view = o.camera.view_matrix();
@@ -357,8 +473,61 @@ struct Renderer::Impl {
     glUniform1f(glGetUniformLocation(p, "surface_gray"), float(o.contours.surface_gray));
     glUniform1f(glGetUniformLocation(p, "half_width_px"), float(0.5 * o.contours.line_width_px));
     glUniform1f(glGetUniformLocation(p, "threshold"), float(o.contours.threshold));
-    glUniform1i(glGetUniformLocation(p, "draw_suggestive"), o.contours.suggestive ? 1 : 0);
+    const bool suggestive = o.style == RenderStyle::contours && o.contours.suggestive;
+    glUniform1i(glGetUniformLocation(p, "draw_suggestive"), suggestive ? 1 : 0);
     glUniform1i(glGetUniformLocation(p, "draw_occluding"), o.contours.occluding ? 1 : 0);
+  }
+
+  // The shaded image: multisampled, resolved into a single-sample buffer,
+  // read back as grey + coverage. With o.time_phases each phase ends in a
+  // glFinish and its wall time goes to result.phases (benchmarks only: the
+  // finishes cost overlap).
+  void draw_colour_pass(GpuMesh& g, const RenderOptions& o, int samples, RenderResult& result) {
+    const int width = o.camera.width, height = o.camera.height;
+    auto last = std::chrono::steady_clock::now();
+    const auto phase_done = [&](double& ms) {
+      if (!o.time_phases) return;
+      glFinish();
+      const auto now = std::chrono::steady_clock::now();
+      ms = std::chrono::duration<double, std::milli>(now - last).count();
+      last = now;
+    };
+    const auto background = float(std::clamp(o.background_gray, 0.0, 1.0));
+    glBindFramebuffer(GL_FRAMEBUFFER, targets.ms_fbo.get());
+    if (samples > 1)
+      glEnable(GL_MULTISAMPLE);
+    else
+      glDisable(GL_MULTISAMPLE);
+    glClearColor(background, 0.0f, 0.0f, 0.0f);  // green 0: not covered
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    set_common_uniforms(shade_programs[shade_variant(o)].get(), o, result.near_z, result.far_z);
+    set_shading_uniforms(o);
+    glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+    phase_done(result.phases.draw_ms);
+    if (samples > 1) {
+      // Only the mesh's footprint is resolved: llvmpipe's resolve costs
+      // ~10 ns a pixel, and outside the footprint every sample holds the
+      // clear colour, which a single-sample clear writes byte for byte.
+      const PixelRect r = footprint(o.camera, g.box_lo, g.box_hi);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
+      glClear(GL_COLOR_BUFFER_BIT);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
+      glBlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
+      phase_done(result.phases.resolve_ms);
+    }
+    gl::check_error("render");
+    grey_coverage.resize(std::size_t(width) * std::size_t(height) * 2);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER,
+                      samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
+    glReadPixels(0, 0, width, height, GL_RG, GL_UNSIGNED_BYTE, grey_coverage.data());
+    phase_done(result.phases.readback_ms);
+    result.color = Image(width, height, 3);
+    result.coverage = Image(width, height, 1);
+    result.covered_pixels = split_grey_coverage(grey_coverage.data(), result.color, result.coverage);
+    phase_done(result.phases.convert_ms);
   }
 
   RenderResult render(GpuMesh& g, const RenderOptions& o, const VertexSelection* roi_vertices,
@@ -369,10 +538,13 @@ struct Renderer::Impl {
 
 Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>()) {
   impl_->context = create_offscreen_context(backend);
-  impl_->shade_program.reset(gl::build_program(kVertexShader, kShadeFragment));
+  for (int v = 0; v < kShadeVariants; ++v) {
+    impl_->shade_programs[v].reset(
+        gl::build_program(kVertexShader, shade_fragment_source(ShadeVariant(v))));
+  }
   impl_->mask_program.reset(gl::build_program(kVertexShader, kMaskFragment));
   impl_->value_program.reset(gl::build_program(kVertexShader, kValueFragment));
-  glGetIntegerv(GL_MAX_SAMPLES, &impl_->max_samples);
+  impl_->sample_counts = supported_sample_counts();
   gl::check_error("renderer setup");
 }
 
@@ -390,7 +562,7 @@ std::string Renderer::gl_version() const {
   return impl_->context->version();
 }
 int Renderer::effective_samples(int requested) const {
-  return std::clamp(requested, 1, std::max(1, impl_->max_samples));
+  return impl_->samples_for(requested);
 }
 
 int Renderer::upload(const filter::Mesh& mesh) {
@@ -398,6 +570,11 @@ int Renderer::upload(const filter::Mesh& mesh) {
   auto g = std::make_unique<GpuMesh>();
   g->mesh = mesh;
   bounding_sphere(mesh.V, g->center, g->radius);
+  if (mesh.vertex_count() > 0) {
+    const Eigen::RowVector3d lo = mesh.V.colwise().minCoeff(), hi = mesh.V.colwise().maxCoeff();
+    g->box_lo = {lo[0], lo[1], lo[2]};
+    g->box_hi = {hi[0], hi[1], hi[2]};
+  }
   g->diagonal = 2.0 * g->radius;
   g->vao.reset(gl::gen_vertex_array());
   g->positions.reset(gl::gen_buffer());
@@ -464,7 +641,7 @@ std::vector<float> Renderer::Impl::render_values(GpuMesh& g, const RenderOptions
                    std::to_string(g.mesh.vertex_count()) + " vertices");
   }
   const int width = o.camera.width, height = o.camera.height;
-  ensure_targets(width, height, std::clamp(o.msaa_samples, 1, std::max(1, max_samples)));
+  ensure_targets(width, height, samples_for(o.msaa_samples));
   double near_z = 0, far_z = 0;
   choose_clip_planes(o.camera, g.center, g.radius, near_z, far_z);
   glBindVertexArray(g.vao.get());
@@ -523,7 +700,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
     throw RunError("render: screen_roi must be a circle or rect spec");
   }
   const int width = o.camera.width, height = o.camera.height;
-  const int samples = std::clamp(o.msaa_samples, 1, std::max(1, max_samples));
+  const int samples = samples_for(o.msaa_samples);
   ensure_targets(width, height, samples);
   RenderResult result;
   choose_clip_planes(o.camera, g.center, g.radius, result.near_z, result.far_z);
@@ -542,49 +719,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
   glDisable(GL_BLEND);
   glViewport(0, 0, width, height);
 
-  // Shaded image, multisampled, resolved into a single-sample buffer.
-  const auto background = float(std::clamp(o.background_gray, 0.0, 1.0));
-  glBindFramebuffer(GL_FRAMEBUFFER, targets.ms_fbo.get());
-  if (samples > 1)
-    glEnable(GL_MULTISAMPLE);
-  else
-    glDisable(GL_MULTISAMPLE);
-  glClearColor(background, background, background, 0.0f);  // alpha 0: not covered
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  set_common_uniforms(shade_program.get(), o, result.near_z, result.far_z);
-  set_shading_uniforms(o);
-  glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
-  if (samples > 1) {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
-    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  }
-  gl::check_error("render");
-
-  const auto pixel_count = std::size_t(width) * std::size_t(height);
-  std::vector<std::uint8_t> rgba(pixel_count * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER,
-                    samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  // Coverage from the colour pass's alpha (cleared to 0, 1 on the surface):
-  // the resolved fraction of covered samples, >= 1/2 counts.
-  result.color = Image(width, height, 3);
-  result.coverage = Image(width, height, 1);
-  for (int y = 0; y < height; ++y) {
-    const std::uint8_t* src = rgba.data() + std::size_t(height - 1 - y) * std::size_t(width) * 4;
-    std::uint8_t* dst = result.color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
-    std::uint8_t* covered = result.coverage.pixels.data() + std::size_t(y) * std::size_t(width);
-    for (int x = 0; x < width; ++x) {
-      dst[3 * x] = src[4 * x];
-      dst[3 * x + 1] = src[4 * x + 1];
-      dst[3 * x + 2] = src[4 * x + 2];
-      const bool hit = src[4 * x + 3] >= 128;
-      covered[x] = hit ? 255 : 0;
-      result.covered_pixels += hit ? 1 : 0;
-    }
-  }
+  draw_colour_pass(g, o, samples, result);
   if (result.covered_pixels == 0) throw InputError("the camera sees nothing of the mesh");
 
   // The ROI mask and the depth need a second, single-sample pass (pixel
@@ -601,6 +736,7 @@ RenderResult Renderer::Impl::render(GpuMesh& g, const RenderOptions& o,
     glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.mask_fbo.get());
   }
   if (want_roi) {
+    std::vector<std::uint8_t> rgba(std::size_t(width) * std::size_t(height) * 4);
     glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
     result.roi_mask = Image(width, height, 1);
     for (int y = 0; y < height; ++y) {

@@ -12,7 +12,8 @@
 //   lighting): a grey of intensity I in [0, 1] is written as round(255 I).
 //   PNGs carry no gAMA/sRGB chunk.
 // - Anti-aliasing: colour images use MSAA with `msaa_samples` samples
-//   (default 4, clamped to GL_MAX_SAMPLES; 1 disables it). Coverage comes
+//   (default 4; 1 disables it; the driver's nearest supported count at or
+//   above the request, see effective_samples(): llvmpipe offers only 4). Coverage comes
 //   from the same pass (a pixel counts when at least half its samples are on
 //   the mesh; the pixel centre with msaa 1). The ROI mask and depth come from
 //   a second, single-sample pass (pixel centres, never blended) that runs
@@ -79,6 +80,17 @@ struct RenderOptions {
   double albedo_gray = 1.0;  ///< surface reflectance multiplying I
   ContourOptions contours;
   bool keep_depth = false;  ///< fill RenderResult::view_depth
+  /// Benchmarks only: a glFinish after each phase of the colour pass and
+  /// its wall time in RenderResult::phases (the finishes cost overlap).
+  bool time_phases = false;
+};
+
+/// Wall time (ms) of the colour pass's phases, with RenderOptions::time_phases.
+struct RenderPhaseTimes {
+  double draw_ms = 0;      ///< clear + draw (llvmpipe rasterises when flushed)
+  double resolve_ms = 0;   ///< MSAA resolve blit; 0 without MSAA
+  double readback_ms = 0;  ///< glReadPixels of grey + coverage
+  double convert_ms = 0;   ///< into RenderResult::color and coverage on the CPU
 };
 
 /// Which vertices are in the region of interest: #V bytes, non-zero = ROI.
@@ -96,6 +108,7 @@ struct RenderResult {
   std::int64_t covered_pixels = 0;
   std::int64_t roi_pixels = 0;
   double near_z = 0, far_z = 0;  ///< clip planes used
+  RenderPhaseTimes phases;       ///< only with RenderOptions::time_phases
 };
 
 /// Near/far planes that enclose a bounding sphere (centre, radius) seen from
@@ -156,7 +169,9 @@ class Renderer {
   /// GL_RENDERER / GL_VERSION strings of the context.
   std::string gl_renderer() const;
   std::string gl_version() const;
-  /// The MSAA sample count actually used for `requested` samples.
+  /// The MSAA sample count actually used for `requested` samples: the
+  /// smallest count the driver supports at or above it (llvmpipe: only 4),
+  /// the largest supported above that, 1 for requested <= 1.
   int effective_samples(int requested) const;
 
  private:
