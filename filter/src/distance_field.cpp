@@ -197,11 +197,10 @@ Eigen::VectorXd GeodesicDistanceSolver::signed_boundary_distance(
   // give exactly the sequential result: each finishes the same vertices in
   // the same order from the same values (candidates beyond the final limit
   // queued meanwhile are never finished, and reported as +inf below).
-  // The sides share no vertex: each reads and writes only its own entries
-  // of t and done (inside is tested first).
-  // Each side writes its own copy of t and done: inside and outside
-  // vertices are interleaved in memory, and sharing the arrays made the two
-  // threads fight over every cache line (slower than one thread).
+  // The sides share no vertex, and each has its own copy of t and done:
+  // inside and outside vertices are interleaved in memory, and one shared
+  // pair of arrays made the two threads fight over every cache line (slower
+  // than one thread).
   std::vector<double> t_out = t;
   std::vector<std::uint8_t> done_in(static_cast<std::size_t>(n), 0), done_out = done_in;
   struct Gate {
