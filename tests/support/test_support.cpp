@@ -19,17 +19,23 @@ extern char** environ;
 namespace persuade::testing {
 namespace fs = std::filesystem;
 
-fs::path shared_data_dir() { return fs::path(PERSUADE_SHARED_DATA_DIR); }
-bool have_shared_data() { return fs::is_directory(shared_data_dir() / "meshes"); }
-fs::path test_data_dir() { return fs::path(PERSUADE_TEST_DATA_DIR); }
+fs::path shared_data_dir() {
+  return fs::path(PERSUADE_SHARED_DATA_DIR);
+}
+bool have_shared_data() {
+  return fs::is_directory(shared_data_dir() / "meshes");
+}
+fs::path test_data_dir() {
+  return fs::path(PERSUADE_TEST_DATA_DIR);
+}
 
 TempDir::TempDir() {
   static std::atomic<unsigned> counter{0};
   std::random_device rd;
   for (int attempt = 0; attempt < 100; ++attempt) {
     fs::path p = fs::temp_directory_path() /
-                 ("persuade-test-" + std::to_string(::getpid()) + "-" +
-                  std::to_string(counter++) + "-" + std::to_string(rd() % 100000));
+                 ("persuade-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+                  "-" + std::to_string(rd() % 100000));
     std::error_code ec;
     if (fs::create_directory(p, ec)) {
       path_ = p;
@@ -53,15 +59,46 @@ std::vector<std::string> TempDir::files() const {
   return names;
 }
 
+namespace {
+
+// Runs argv_storage (argv[0] an absolute path; no shell).
+CommandResult run_command(std::vector<std::string> argv_storage, const std::string& input,
+                          const fs::path& cwd);
+
+}  // namespace
+
 CommandResult run_persuade(const std::vector<std::string>& args, const std::string& input,
                            const fs::path& cwd) {
+  std::vector<std::string> argv{PERSUADE_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_command(std::move(argv), input, cwd);
+}
+
+CommandResult run_persuade_unprivileged(const std::vector<std::string>& args) {
+  if (::geteuid() != 0) return run_persuade(args);
+  std::vector<std::string> argv{"/usr/bin/setpriv", "--reuid=65534", "--regid=65534",
+                                "--clear-groups", PERSUADE_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_command(std::move(argv), "", {});
+}
+
+bool unprivileged_can_run_persuade() {
+  if (::geteuid() != 0) return true;
+  for (fs::path p = fs::absolute(PERSUADE_EXE); p != p.root_path(); p = p.parent_path()) {
+    if ((fs::status(p).permissions() & fs::perms::others_exec) == fs::perms::none) return false;
+  }
+  return true;
+}
+
+namespace {
+
+CommandResult run_command(std::vector<std::string> argv_storage, const std::string& input,
+                          const fs::path& cwd) {
   int in_pipe[2], out_pipe[2], err_pipe[2];
   if (::pipe2(in_pipe, O_CLOEXEC) != 0 || ::pipe2(out_pipe, O_CLOEXEC) != 0 ||
       ::pipe2(err_pipe, O_CLOEXEC) != 0) {
     throw std::runtime_error("pipe failed");
   }
-  std::vector<std::string> argv_storage{PERSUADE_EXE};
-  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -124,6 +161,8 @@ CommandResult run_persuade(const std::vector<std::string>& args, const std::stri
   result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
 }
+
+}  // namespace
 
 void write_text(const fs::path& path, const std::string& contents) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());

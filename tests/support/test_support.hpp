@@ -16,11 +16,11 @@ bool have_shared_data();
 std::filesystem::path test_data_dir();
 
 /// Skips the current test with a clear message when ../shared/data is absent.
-#define PERSUADE_REQUIRE_SHARED_DATA()                                                 \
-  do {                                                                                 \
-    if (!::persuade::testing::have_shared_data())                                      \
-      GTEST_SKIP() << "shared data not found at "                                      \
-                   << ::persuade::testing::shared_data_dir() << " (workplace-only data)"; \
+#define PERSUADE_REQUIRE_SHARED_DATA()                                                      \
+  do {                                                                                      \
+    if (!::persuade::testing::have_shared_data())                                           \
+      GTEST_SKIP() << "shared data not found at " << ::persuade::testing::shared_data_dir() \
+                   << " (workplace-only data)";                                             \
   } while (0)
 
 /// A fresh directory under the system temp dir, removed on destruction.
@@ -49,6 +49,13 @@ struct CommandResult {
 /// `input` on stdin, in working directory `cwd` (default: current).
 CommandResult run_persuade(const std::vector<std::string>& args, const std::string& input = "",
                            const std::filesystem::path& cwd = {});
+/// The same without root's privileges: as root (CI) the executable runs as
+/// `nobody` through setpriv(1), so permission checks apply; otherwise as
+/// run_persuade. Paths it must use have to be open to others.
+CommandResult run_persuade_unprivileged(const std::vector<std::string>& args);
+/// Whether run_persuade_unprivileged can start the executable: not root,
+/// or every folder on its path searchable and the file executable by others.
+bool unprivileged_can_run_persuade();
 
 /// Writes `contents` to `path` (creating parent folders).
 void write_text(const std::filesystem::path& path, const std::string& contents);

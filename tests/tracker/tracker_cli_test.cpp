@@ -173,13 +173,19 @@ TEST(TrackerCli, SilentTrackerTimesOutWithExitOne) {
 }
 
 TEST(TrackerCli, PermissionDeniedIsReported) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root can open any file";
+  // Root opens any file, so as root the command runs as nobody; the folder
+  // is open to it (the output file must be creatable, only the port not).
+  if (!unprivileged_can_run_persuade()) {
+    GTEST_SKIP() << "running as root and " << PERSUADE_EXE << " is not reachable by others";
+  }
   TempDir dir;
+  std::filesystem::permissions(dir.path(),
+                               std::filesystem::perms::all | std::filesystem::perms::sticky_bit);
   write_text(dir / "tty", "");
   std::filesystem::permissions(dir / "tty", std::filesystem::perms::none);
-  const auto r =
-      run_persuade({"tracker", "record", "iscan:" + (dir / "tty").string() + "?port=termios",
-                    "--seconds", "1", "-o", (dir / "r.tsv").string()});
+  const auto r = run_persuade_unprivileged({"tracker", "record",
+                                            "iscan:" + (dir / "tty").string() + "?port=termios",
+                                            "--seconds", "1", "-o", (dir / "r.tsv").string()});
   EXPECT_EQ(r.exit_status, 1);
   EXPECT_NE(r.err.find(": permission denied"), std::string::npos) << r.err;
 }
