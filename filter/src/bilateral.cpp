@@ -116,25 +116,6 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) float vertex_displac
 //    fewer than shifting by the largest exponent. Only when every weight
 //    underflows (a tiny σ_f) does it hand the vertex to the generic kernel,
 //    which shifts.
-// Same exp polynomial as detail::fast_exp_nonpositive, operation for
-// operation.
-__attribute__((target("avx2"))) inline __m256 exp_nonpositive_avx2(__m256 x) {
-  x = _mm256_max_ps(x, _mm256_set1_ps(-87.0f));
-  const __m256i ni = _mm256_cvttps_epi32(
-      _mm256_sub_ps(_mm256_mul_ps(x, _mm256_set1_ps(1.44269504f)), _mm256_set1_ps(0.5f)));
-  const __m256 n = _mm256_cvtepi32_ps(ni);
-  const __m256 r = _mm256_add_ps(_mm256_sub_ps(x, _mm256_mul_ps(n, _mm256_set1_ps(0.693359375f))),
-                                 _mm256_mul_ps(n, _mm256_set1_ps(2.12194440e-4f)));
-  __m256 p = _mm256_set1_ps(1.9875691500e-4f);
-  for (const float c :
-       {1.3981999507e-3f, 8.3334519073e-3f, 4.1665795894e-2f, 1.6666665459e-1f, 5.0000001201e-1f})
-    p = _mm256_add_ps(_mm256_mul_ps(p, r), _mm256_set1_ps(c));
-  const __m256 y =
-      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(p, r), r), r), _mm256_set1_ps(1.0f));
-  const __m256i scale = _mm256_slli_epi32(_mm256_add_epi32(ni, _mm256_set1_epi32(127)), 23);
-  return _mm256_mul_ps(y, _mm256_castsi256_ps(scale));
-}
-
 __attribute__((target("avx2"))) inline float sum_lanes(__m256 v) {
   const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
   const __m128 t = _mm_add_ps(s, _mm_movehl_ps(s, s));
@@ -216,7 +197,8 @@ __attribute__((target("avx2"))) float vertex_displacement_avx2(const KernelArgs&
     const __m256 q = _mm256_loadu_ps(bq + k), h = _mm256_loadu_ps(bh + k);
     const __m256 e =
         _mm256_sub_ps(zero, _mm256_add_ps(q, _mm256_mul_ps(_mm256_mul_ps(h, h), inv_2sf2_v)));
-    const __m256 w = _mm256_and_ps(_mm256_cmp_ps(q, zero, _CMP_GE_OQ), exp_nonpositive_avx2(e));
+    const __m256 w =
+        _mm256_and_ps(_mm256_cmp_ps(q, zero, _CMP_GE_OQ), detail::fast_exp_nonpositive_avx2(e));
     sw_v = _mm256_add_ps(sw_v, w);
     swh_v = _mm256_add_ps(swh_v, _mm256_mul_ps(w, h));
   }

@@ -170,7 +170,6 @@ PersuasionFilter::PersuasionFilter(const Mesh& mesh, const DistanceField& field,
   for (std::int64_t i = 0; i < face_count; ++i) {
     input_face_normals_.row(i) = face_cross(mesh.V, mesh.F, faces_[static_cast<std::size_t>(i)]);
   }
-  crosses_ = input_face_normals_;
   around_ = faces_around_involved(mesh.F, around, faces_, involved_);
   const double diagonal = bounding_box_diagonal(mesh.V);
   min_area_ = kZeroAreaFraction * diagonal * diagonal;
