@@ -302,17 +302,23 @@ void monitor_jitter() {
   }
 }
 
+// The presenter's jitter without and with the gaze monitor; nothing without
+// an X display.
+void presenter_figures() {
+  if (!have_display()) return;
+  // Holds GLFW initialised across the runs: under Xvfb here, the 5th or 6th
+  // glfwInit after a glfwTerminate failed to reopen the display.
+  Renderer keep_glfw(GlBackend::glfw);
+  presenter_jitter();
+  monitor_jitter();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
   if (argc > 1 && std::string(argv[1]) == "--presenter") {
-    if (!have_display()) return 0;
-    // Holds GLFW initialised across the runs: under Xvfb here, the 5th or 6th
-    // glfwInit after a glfwTerminate failed to reopen the display.
-    Renderer keep_glfw(GlBackend::glfw);
-    presenter_jitter();
-    monitor_jitter();
+    presenter_figures();
     return 0;
   }
   const auto wall_start = WallClock::now();
@@ -329,8 +335,7 @@ int main(int argc, char** argv) {
     const auto big = persuade::testing::make_torus(1.0, 0.35, 1000, 650);
     render_figures(renderer, big, "torus 650K vertices", 5);
     curvature_figures(big);
-    presenter_jitter();
-    monitor_jitter();
+    presenter_figures();
   }
   // On a shared machine the wall time per render grows with the load; the
   // CPU/wall ratio tells how much of the two cores this process got.
