@@ -12,6 +12,7 @@ persuade_module(stimulus
   SOURCES
     src/curvature_tensor.cpp
     src/gl.cpp
+    src/grey_coverage.cpp
     src/gl_context.cpp
     src/gl_context_egl.cpp
     src/gaze_monitor.cpp

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <thread>
 
 #include <Eigen/Geometry>
 
@@ -14,6 +13,7 @@
 #include "persuade/core/text.hpp"
 #include "persuade/filter/mesh_check.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
+#include "persuade/stimulus/detail/grey_coverage.hpp"
 
 namespace persuade::stimulus {
 namespace {
@@ -235,45 +235,6 @@ PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
           clamp_to(std::ceil(u1) + 1, w), clamp_to(std::ceil(h - v0) + 1, h)};
 }
 
-// The colour pass's readback (grey, coverage; bottom row first, as GL reads)
-// into the RGB image and the coverage mask (top row first); returns the
-// covered pixel count. Coverage is the resolved fraction of covered samples
-// (green, cleared to 0, 1 on the surface): >= 1/2 counts. The count is
-// kept per row in a local: stores through uint8_t pointers may alias it.
-std::int64_t split_rows(const std::uint8_t* grey_coverage, Image& color, Image& coverage,
-                        int y_begin, int y_end) {
-  const int width = color.width, height = color.height;
-  std::int64_t covered_pixels = 0;
-  for (int y = y_begin; y < y_end; ++y) {
-    const std::uint8_t* in = grey_coverage + std::size_t(height - 1 - y) * std::size_t(width) * 2;
-    std::uint8_t* rgb = color.pixels.data() + std::size_t(y) * std::size_t(width) * 3;
-    std::uint8_t* mask = coverage.pixels.data() + std::size_t(y) * std::size_t(width);
-    int row_covered = 0;
-    for (int x = 0; x < width; ++x) {
-      const std::uint8_t grey = in[2 * x];
-      const int hit = in[2 * x + 1] >> 7;
-      rgb[3 * x] = grey;
-      rgb[3 * x + 1] = grey;
-      rgb[3 * x + 2] = grey;
-      mask[x] = std::uint8_t(-hit);  // 255 or 0
-      row_covered += hit;
-    }
-    covered_pixels += row_covered;
-  }
-  return covered_pixels;
-}
-
-// Half the rows on a helper thread: llvmpipe's threads are idle by now.
-std::int64_t split_grey_coverage(const std::uint8_t* grey_coverage, Image& color,
-                                 Image& coverage) {
-  const int half = color.height / 2;
-  std::int64_t top = 0;
-  std::thread helper([&] { top = split_rows(grey_coverage, color, coverage, 0, half); });
-  const std::int64_t bottom = split_rows(grey_coverage, color, coverage, half, color.height);
-  helper.join();
-  return top + bottom;
-}
-
 // Multisample counts the driver offers for the GL_RG8 colour target,
 // ascending (ARB_internalformat_query, core in 4.2 and offered by Mesa in
 // 3.3 contexts); without the query, the powers of two up to GL_MAX_SAMPLES.
@@ -365,6 +326,36 @@ struct Renderer::Impl {
   Targets targets;
   std::vector<std::uint8_t> grey_coverage;  // readback of the colour pass, reused
   std::vector<int> sample_counts;  // multisample counts of GL_RG8, ascending
+
+  gl::Framebuffer probe_fbo;  // 1x1 GL_RG8, for background_byte
+  gl::Renderbuffer probe_color;
+  float probed_gray = -1;
+  std::uint8_t probed_byte = 0;
+
+  // The byte the driver's clear writes for `gray` into a GL_RG8 target
+  // (its float to unorm rounding), asked once per gray level.
+  std::uint8_t background_byte(float gray) {
+    if (gray == probed_gray) return probed_byte;
+    if (probe_fbo.get() == 0) {
+      probe_color.reset(gl::gen_renderbuffer());
+      glBindRenderbuffer(GL_RENDERBUFFER, probe_color.get());
+      glRenderbufferStorage(GL_RENDERBUFFER, GL_RG8, 1, 1);
+      probe_fbo.reset(gl::gen_framebuffer());
+      glBindFramebuffer(GL_FRAMEBUFFER, probe_fbo.get());
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                probe_color.get());
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, probe_fbo.get());
+    glClearColor(gray, 0.0f, 0.0f, 0.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    std::uint8_t rg[2] = {0, 0};
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, 1, 1, GL_RG, GL_UNSIGNED_BYTE, rg);
+    gl::check_error("background probe");
+    probed_gray = gray;
+    probed_byte = rg[0];
+    return probed_byte;
+  }
 
   // The count the driver allocates for `requested` samples: the smallest it
   // supports at or above the request (Mesa's rule; llvmpipe offers only 4,
@@ -493,6 +484,7 @@ struct Renderer::Impl {
       last = now;
     };
     const auto background = float(std::clamp(o.background_gray, 0.0, 1.0));
+    const std::uint8_t outside = background_byte(background);
     glBindFramebuffer(GL_FRAMEBUFFER, targets.ms_fbo.get());
     if (samples > 1)
       glEnable(GL_MULTISAMPLE);
@@ -505,28 +497,36 @@ struct Renderer::Impl {
     set_shading_uniforms(o);
     glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
     phase_done(result.phases.draw_ms);
-    if (samples > 1) {
-      // Only the mesh's footprint is resolved: llvmpipe's resolve costs
-      // ~10 ns a pixel, and outside the footprint every sample holds the
-      // clear colour, which a single-sample clear writes byte for byte.
-      const PixelRect r = footprint(o.camera, g.box_lo, g.box_hi);
+    // Only the mesh's footprint is resolved and read back: llvmpipe's
+    // resolve costs ~10 ns a pixel, and outside the footprint every sample
+    // holds the clear colour, which the split writes as the byte a clear
+    // gives (background_byte).
+    const PixelRect r = samples > 1 ? footprint(o.camera, g.box_lo, g.box_hi)
+                                    : PixelRect{0, 0, width, height};
+    const int block_width = std::max(0, r.x1 - r.x0), block_height = std::max(0, r.y1 - r.y0);
+    const bool empty = block_width == 0 || block_height == 0;
+    if (samples > 1 && !empty) {
       glBindFramebuffer(GL_DRAW_FRAMEBUFFER, targets.resolve_fbo.get());
-      glClear(GL_COLOR_BUFFER_BIT);
       glBindFramebuffer(GL_READ_FRAMEBUFFER, targets.ms_fbo.get());
       glBlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, GL_COLOR_BUFFER_BIT,
                         GL_NEAREST);
       phase_done(result.phases.resolve_ms);
     }
     gl::check_error("render");
-    grey_coverage.resize(std::size_t(width) * std::size_t(height) * 2);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER,
-                      samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
-    glReadPixels(0, 0, width, height, GL_RG, GL_UNSIGNED_BYTE, grey_coverage.data());
+    grey_coverage.resize(std::size_t(block_width) * std::size_t(block_height) * 2);
+    if (!empty) {
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER,
+                        samples > 1 ? targets.resolve_fbo.get() : targets.ms_fbo.get());
+      glReadPixels(r.x0, r.y0, block_width, block_height, GL_RG, GL_UNSIGNED_BYTE,
+                   grey_coverage.data());
+    }
     phase_done(result.phases.readback_ms);
     result.color = Image(width, height, 3);
     result.coverage = Image(width, height, 1);
-    result.covered_pixels = split_grey_coverage(grey_coverage.data(), result.color, result.coverage);
+    result.covered_pixels = detail::split_grey_coverage(
+        {grey_coverage.data(), r.x0, r.y0, block_width, block_height}, outside, result.color,
+        result.coverage);
     phase_done(result.phases.convert_ms);
   }
 

@@ -7,6 +7,11 @@ persuade_test(stimulus_render_tests
   LIBS persuade::stimulus persuade_stimulus_test_meshes X11::X11 X11::Xtst
   LABELS stimulus)
 
+persuade_test(stimulus_image_tests
+  SOURCES grey_coverage_test.cpp
+  LIBS persuade::stimulus
+  LABELS stimulus)
+
 persuade_test(stimulus_contour_tests
   SOURCES contours_test.cpp
   LIBS persuade::stimulus persuade::filter persuade_stimulus_test_meshes

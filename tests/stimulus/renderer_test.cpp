@@ -319,6 +319,49 @@ TEST(Determinism, SameInputGivesIdenticalBytes) {
   EXPECT_EQ(a.color.pixels, b.color.pixels);
 }
 
+// Outside the mesh's screen footprint the image is not read from GL but
+// written with the byte the driver's clear gives: it must equal the
+// background inside the footprint (resolved from the samples) and in the
+// single-sample image (read whole from GL), for any gray level.
+TEST(Background, OutsideTheFootprintEqualsTheClearedBackground) {
+  RenderOptions options;
+  options.camera = front_camera(160, 120);
+  // A small sphere off the centre: its footprint is its bounding box's
+  // projection, whose corners the sphere does not cover.
+  const auto sphere = make_sphere(0.4, 4, 0.8, 0.3, 0.0);
+  for (double gray : {0.0, 0.2, 0.3137, 0.5, 0.77, 0.99805, 1.0}) {
+    options.background_gray = gray;
+    options.msaa_samples = 4;
+    const RenderResult aa = shared_renderer().render(sphere, options);
+    options.msaa_samples = 1;
+    const RenderResult aliased = shared_renderer().render(sphere, options);
+    const ProjectedPoint c = options.camera.project({0.8, 0.3, 0.0});
+    const double corner_offset_px = 0.37 / std::tan(20.0 * M_PI / 180.0) / 4.0 * 60.0;
+    const int inside_x = int(c.u + corner_offset_px), inside_y = int(c.v + corner_offset_px);
+    ASSERT_EQ(aa.coverage.at(inside_x, inside_y), 0) << "the probe pixel is on the sphere";
+    const std::uint8_t outside = aa.color.at(0, 0);
+    EXPECT_EQ(aa.color.at(inside_x, inside_y), outside) << gray;
+    EXPECT_EQ(aliased.color.at(0, 0), outside) << gray;
+    EXPECT_EQ(aliased.color.at(inside_x, inside_y), outside) << gray;
+  }
+}
+
+// The resolve target is not cleared between images: a small mesh after a
+// frame-filling one gives the bytes a fresh renderer gives.
+TEST(Background, AnEarlierLargerImageLeavesNoTrace) {
+  RenderOptions options;
+  options.camera = front_camera(160, 120);
+  const auto sphere = make_sphere(0.4, 4, 0.8, 0.3, 0.0);
+  const auto torus = make_torus(1.6, 0.6, 96, 48);
+  Renderer fresh(GlBackend::egl);
+  const RenderResult want = fresh.render(sphere, options);
+  shared_renderer().render(torus, options);
+  const RenderResult got = shared_renderer().render(sphere, options);
+  EXPECT_EQ(got.color.pixels, want.color.pixels);
+  EXPECT_EQ(got.coverage.pixels, want.coverage.pixels);
+  EXPECT_EQ(got.covered_pixels, want.covered_pixels);
+}
+
 TEST(Projection, CameraSpecProjectLandsOnRenderedVertexDepth) {
   RenderOptions options;
   options.camera = CameraSpec::parse("eye=0.5,0.7,3.5;target=0,0,0;up=0,1,0;fov=45;size=300x200");
