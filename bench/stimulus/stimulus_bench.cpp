@@ -6,6 +6,8 @@
 //      MSAA, with an ROI mask (second single-sample pass) and contours;
 //      baseline: the same frame of a one-triangle mesh (clear + resolve +
 //      readback: the fixed cost of an image);
+//      the same for a scanned 100 K-triangle mesh at the default camera
+//      (../shared/data; skipped when it is missing);
 //   2. the same for a 650 K-vertex mesh;
 //   3. suggestive-contour precomputation (curvature tensors and their
 //      derivatives) for 650 K vertices; baseline: area-weighted vertex normals
@@ -28,6 +30,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <numeric>
@@ -35,9 +38,11 @@
 #include <vector>
 
 #include "persuade/core/clock.hpp"
+#include "persuade/filter/mesh_io.hpp"
 #include "persuade/filter/normals.hpp"
 #include "persuade/stimulus/curvature_tensor.hpp"
 #include "persuade/stimulus/gaze_monitor.hpp"
+#include "persuade/stimulus/image_set.hpp"
 #include "persuade/stimulus/presenter.hpp"
 #include "persuade/stimulus/renderer.hpp"
 #include "procedural_meshes.hpp"
@@ -65,7 +70,10 @@ double median(std::vector<double> v) {
 }
 
 Timing time_median(const std::function<void()>& work, int reps) {
-  work();  // warm-up (buffers, shaders, contour data)
+  // Warm-up (buffers, shaders, contour data): the first timed case, the
+  // one-triangle frame, measured 1.5-2x slower after a single warm-up call.
+  work();
+  work();
   std::vector<double> wall, cpu;
   for (int i = 0; i < reps; ++i) {
     const auto start = WallClock::now();
@@ -77,11 +85,17 @@ Timing time_median(const std::function<void()>& work, int reps) {
   return {median(wall), median(cpu)};
 }
 
-RenderOptions full_frame(RenderStyle style, int msaa) {
+// The torus filling the frame (its bounding sphere spans the image height).
+CameraSpec torus_camera() {
+  CameraSpec camera = CameraSpec::parse("eye=2,1.6,3.2;target=0,0,0;up=0,1,0;fov=35");
+  camera.width = 1280;
+  camera.height = 1024;
+  return camera;
+}
+
+RenderOptions full_frame(const CameraSpec& camera, RenderStyle style, int msaa) {
   RenderOptions options;
-  options.camera = CameraSpec::parse("eye=2,1.6,3.2;target=0,0,0;up=0,1,0;fov=35");
-  options.camera.width = 1280;
-  options.camera.height = 1024;
+  options.camera = camera;
   options.style = style;
   options.msaa_samples = msaa;
   return options;
@@ -96,8 +110,9 @@ void print_timing(const char* what, const Timing& t, const Timing& baseline) {
 // phase of the colour pass (RenderOptions::time_phases), median per phase.
 // The finishes cost the overlap of llvmpipe's threads with the caller, so
 // the phases add up to more than the frame times above.
-void phase_figures(Renderer& renderer, int handle, const char* what, int msaa, int reps) {
-  RenderOptions options = full_frame(RenderStyle::lambert, msaa);
+void phase_figures(Renderer& renderer, int handle, const CameraSpec& camera, const char* what,
+                   int msaa, int reps) {
+  RenderOptions options = full_frame(camera, RenderStyle::lambert, msaa);
   options.time_phases = true;
   std::vector<double> draw, resolve, readback, convert;
   renderer.render(handle, options);  // warm-up
@@ -112,18 +127,32 @@ void phase_figures(Renderer& renderer, int handle, const char* what, int msaa, i
               what, median(draw), median(resolve), median(readback), median(convert));
 }
 
-void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* name, int reps) {
-  // Baseline: a single small triangle in the middle of the same frame.
+void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* name,
+                    const CameraSpec& camera, int reps) {
+  // Baseline: a single small triangle in the middle of the same frame,
+  // facing the camera.
+  const Vec3 forward = normalized(camera.target - camera.eye);
+  const Vec3 right = normalized(cross(forward, camera.up)), up = cross(right, forward);
+  const double size = 0.005 * norm(camera.target - camera.eye);
   filter::Mesh triangle;
   triangle.V.resize(3, 3);
-  triangle.V << -0.01, -0.01, 0, 0.01, -0.01, 0, 0, 0.01, 0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 p = camera.target +
+                   right * (size * (k == 0   ? -1
+                                    : k == 1 ? 1
+                                             : 0)) +
+                   up * (size * (k == 2 ? 1 : -1));
+    triangle.V.row(k) << p.x, p.y, p.z;
+  }
   triangle.F.resize(1, 3);
   triangle.F << 0, 1, 2;
   const int baseline_handle = renderer.upload(triangle);
   const int handle = renderer.upload(mesh);
   const VertexSelection roi(std::size_t(mesh.vertex_count()), 1);
   const auto frame = [&](int h, RenderStyle style, int msaa, const VertexSelection* sel) {
-    return [&renderer, h, style, msaa, sel] { renderer.render(h, full_frame(style, msaa), sel); };
+    return [&renderer, &camera, h, style, msaa, sel] {
+      renderer.render(h, full_frame(camera, style, msaa), sel);
+    };
   };
   const Timing baseline =
       time_median(frame(baseline_handle, RenderStyle::lambert, 4, nullptr), reps);
@@ -139,9 +168,26 @@ void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* na
   print_timing("lambert, no MSAA", no_msaa, baseline);
   print_timing("lambert, 4x MSAA + ROI mask pass", with_roi, baseline);
   print_timing("contours, 4x MSAA (per-view kappa_r on the CPU)", contours, baseline);
-  phase_figures(renderer, baseline_handle, "one-triangle frame, 4x MSAA", 4, reps);
-  phase_figures(renderer, handle, "lambert, 4x MSAA", 4, reps);
-  phase_figures(renderer, handle, "lambert, no MSAA", 1, reps);
+  phase_figures(renderer, baseline_handle, camera, "one-triangle frame, 4x MSAA", 4, reps);
+  phase_figures(renderer, handle, camera, "lambert, 4x MSAA", 4, reps);
+  phase_figures(renderer, handle, camera, "lambert, no MSAA", 1, reps);
+}
+
+// A scanned 100 K-triangle mesh (the workplace's Nefertiti bust, 99 938
+// faces) framed as `persuade render` frames it by default.
+void scanned_figures(Renderer& renderer) {
+  const std::filesystem::path path =
+      std::filesystem::path(PERSUADE_SHARED_DATA_DIR) / "meshes" / "nefertiti.obj";
+  if (!std::filesystem::exists(path)) {
+    std::printf("scanned mesh: %s not found, skipped\n", path.string().c_str());
+    return;
+  }
+  const filter::Mesh mesh = filter::read_mesh(path);
+  Vec3 center;
+  double radius = 0;
+  bounding_sphere(mesh.V, center, radius);
+  render_figures(renderer, mesh, "scanned bust (nefertiti.obj), default camera",
+                 default_camera(center, radius, 1280, 1024), 9);
 }
 
 void curvature_figures(const filter::Mesh& mesh) {
@@ -329,11 +375,12 @@ int main(int argc, char** argv) {
   std::printf("renderer: %s\n", renderer.gl_renderer().c_str());
   // 280 x 180 grid = 50 400 vertices, 100 800 triangles.
   render_figures(renderer, persuade::testing::make_torus(1.0, 0.35, 280, 180),
-                 "torus 100K triangles", 9);
+                 "torus 100K triangles, filling the frame", torus_camera(), 9);
+  scanned_figures(renderer);
   if (!quick) {
     // 1000 x 650 grid = 650 000 vertices, 1.3 M triangles.
     const auto big = persuade::testing::make_torus(1.0, 0.35, 1000, 650);
-    render_figures(renderer, big, "torus 650K vertices", 5);
+    render_figures(renderer, big, "torus 650K vertices", torus_camera(), 5);
     curvature_figures(big);
     presenter_figures();
   }
