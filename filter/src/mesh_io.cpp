@@ -8,6 +8,7 @@
 #include <fast_float/fast_float.h>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <charconv>
@@ -173,8 +174,8 @@ struct MeshBuilder {
           // With a line the reader finds the face there; without one (binary
           // PLY) the face's position in the file says which.
           fail(source, line,
-               (line ? std::string("vertex index ") : "face " + std::to_string(f) +
-                                                          " has vertex index ") +
+               (line ? std::string("vertex index ")
+                     : "face " + std::to_string(f) + " has vertex index ") +
                    quoted_index + " out of range (the file has " + std::to_string(nv) +
                    " vertices)");
         }
@@ -874,8 +875,26 @@ std::string off_bytes(const Mesh& mesh) {
   return out;
 }
 
+// STL stores each face's corners, not shared vertices, and readers (this
+// one too) join corners at the same point. A face two of whose corners
+// round to the same 32-bit floats would come back with a repeated corner
+// and be dropped, so it is refused here instead of lost there.
+void check_faces_survive_float(const Mesh& mesh) {
+  for (Eigen::Index f = 0; f < mesh.face_count(); ++f) {
+    std::array<std::array<float, 3>, 3> corner{};
+    for (int k = 0; k < 3; ++k)
+      for (int axis = 0; axis < 3; ++axis)
+        corner[k][axis] = static_cast<float>(mesh.V(mesh.F(f, k), axis));
+    if (corner[0] == corner[1] || corner[1] == corner[2] || corner[0] == corner[2])
+      throw InputError("face " + std::to_string(f) +
+                       " has two corners at the same point in STL's 32-bit floats, so STL "
+                       "would lose it (write PLY or OBJ instead)");
+  }
+}
+
 std::string stl_bytes(const Mesh& mesh) {
   check_positions_fit_float(mesh, "STL");
+  check_faces_survive_float(mesh);
   std::string out(80, '\0');
   const std::string title = "binary STL written by persuade";
   std::copy(title.begin(), title.end(), out.begin());

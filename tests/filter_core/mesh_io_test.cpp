@@ -95,6 +95,33 @@ TEST(MeshIo, StlRoundTripMergesCornersBackIntoTheSameVertices) {
     EXPECT_LT((back.V.row(back.F(some_face, k)) - mesh.V.row(mesh.F(some_face, k))).norm(), 1e-6);
 }
 
+// STL joins corners at the same point: a face whose corners differ only
+// below float precision would come back with a repeated corner and be
+// dropped, so the writer refuses it, names the face and writes nothing.
+// (Found by the STL fuzzer: an ASCII STL with z = 1.3368089053625086e19 and
+// 1.3368089053168603e19, one float apart of 1.1e12.)
+TEST(MeshIo, StlWriterRefusesAFaceWhoseCornersMeetInFloat) {
+  Mesh mesh;
+  mesh.V.resize(3, 3);
+  mesh.V << 1, 0, 1.3368089053625086e19, 1, 0, 1.3368089053168603e19, 0, 1, 0;
+  mesh.F.resize(1, 3);
+  mesh.F << 0, 1, 2;
+  TempDir dir;
+  try {
+    write_mesh(dir / "m.stl", mesh);
+    FAIL() << "the STL writer accepted a face it cannot keep";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.stl"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("face 0 has two corners at the same point"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "m.stl"));
+  // PLY keeps shared vertices, so the face survives there.
+  write_mesh(dir / "m.ply", mesh);
+  EXPECT_EQ(read_mesh(dir / "m.ply").face_count(), 1);
+}
+
 TEST(MeshIo, AsciiStlIsRead) {
   TempDir dir;
   write_text(

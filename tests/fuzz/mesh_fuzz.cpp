@@ -61,6 +61,21 @@ bool fits_float(const Mesh& m) {
   return (m.V.array().abs() <= double(std::numeric_limits<float>::max())).all();
 }
 
+// Whether some face has two corners at the same 32-bit float point (STL
+// would join them and lose the face; its writer refuses such meshes).
+bool face_collapses_in_float(const Mesh& m) {
+  for (Eigen::Index f = 0; f < m.face_count(); ++f) {
+    float p[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int axis = 0; axis < 3; ++axis) p[k][axis] = static_cast<float>(m.V(m.F(f, k), axis));
+    const auto same = [&](int a, int b) {
+      return p[a][0] == p[b][0] && p[a][1] == p[b][1] && p[a][2] == p[b][2];
+    };
+    if (same(0, 1) || same(1, 2) || same(0, 2)) return true;
+  }
+  return false;
+}
+
 Mesh read_back(const std::string& bytes, MeshFormat format, const char* what) {
   try {
     Mesh m = read_mesh_from_memory(bytes, format, what);
@@ -95,12 +110,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Mesh via_ascii =
         read_back(mesh_to_bytes(mesh, MeshFormat::ply, ascii), MeshFormat::ply, "ascii ply");
     PERSUADE_FUZZ_CHECK(same_mesh(mesh, via_ascii, true));
-  } else if (format == MeshFormat::stl && !fits_float(mesh)) {
-    // An ascii STL may hold doubles beyond the float range; the binary STL
-    // writer refuses them (instead of writing infinities).
+  } else if (format == MeshFormat::stl && (!fits_float(mesh) || face_collapses_in_float(mesh))) {
+    // An ascii STL may hold doubles beyond the float range, or corners that
+    // differ only below float precision; the binary STL writer refuses them
+    // (instead of writing infinities or faces that cannot be read back).
     try {
       (void)mesh_to_bytes(mesh, format);
-      fuzz::fail("the STL writer accepted a coordinate beyond the float range", __FILE__, __LINE__);
+      fuzz::fail("the STL writer accepted a mesh binary STL cannot hold", __FILE__, __LINE__);
     } catch (const InputError&) {
     }
   } else if (format == MeshFormat::stl) {
