@@ -136,12 +136,9 @@ void render_figures(Renderer& renderer, const filter::Mesh& mesh, const char* na
   const double size = 0.005 * norm(camera.target - camera.eye);
   filter::Mesh triangle;
   triangle.V.resize(3, 3);
+  const double along_right[3] = {-1, 1, 0}, along_up[3] = {-1, -1, 1};  // in `size` units
   for (int k = 0; k < 3; ++k) {
-    const Vec3 p = camera.target +
-                   right * (size * (k == 0   ? -1
-                                    : k == 1 ? 1
-                                             : 0)) +
-                   up * (size * (k == 2 ? 1 : -1));
+    const Vec3 p = camera.target + right * (size * along_right[k]) + up * (size * along_up[k]);
     triangle.V.row(k) << p.x, p.y, p.z;
   }
   triangle.F.resize(1, 3);

@@ -221,8 +221,8 @@ PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
   const double w = camera.width, h = camera.height;
   double u0 = w, u1 = 0, v0 = h, v1 = 0;
   for (int corner = 0; corner < 8; ++corner) {
-    const ProjectedPoint q = camera.project({corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y,
-                                             corner & 4 ? hi.z : lo.z});
+    const ProjectedPoint q = camera.project(
+        {corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y, corner & 4 ? hi.z : lo.z});
     if (!q.in_front) return {0, 0, camera.width, camera.height};
     u0 = std::min(u0, q.u);
     u1 = std::max(u1, q.u);
@@ -233,6 +233,33 @@ PixelRect footprint(const CameraSpec& camera, const Vec3& lo, const Vec3& hi) {
   // v runs down from the top row; GL's y runs up from the bottom row.
   return {clamp_to(std::floor(u0) - 1, w), clamp_to(std::floor(h - v1) - 1, h),
           clamp_to(std::ceil(u1) + 1, w), clamp_to(std::ceil(h - v0) + 1, h)};
+}
+
+// A width x height renderbuffer of `format` with `samples` samples (1: a
+// plain one) into `rb`.
+void make_renderbuffer(gl::Renderbuffer& rb, GLenum format, int width, int height, int samples) {
+  rb.reset(gl::gen_renderbuffer());
+  glBindRenderbuffer(GL_RENDERBUFFER, rb.get());
+  if (samples > 1) {
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, width, height);
+  } else {
+    glRenderbufferStorage(GL_RENDERBUFFER, format, width, height);
+  }
+}
+
+// A framebuffer drawing into `color` (and `depth` unless 0), both width x
+// height, left bound.
+void make_framebuffer(gl::Framebuffer& fbo, GLuint color, GLuint depth, int width, int height) {
+  fbo.reset(gl::gen_framebuffer());
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+  if (depth != 0) {
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  }
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw RunError("cannot create a " + std::to_string(width) + "x" + std::to_string(height) +
+                   " framebuffer");
+  }
 }
 
 // Multisample counts the driver offers for the GL_RG8 colour target,
@@ -325,7 +352,7 @@ struct Renderer::Impl {
   std::vector<std::unique_ptr<GpuMesh>> meshes;
   Targets targets;
   std::vector<std::uint8_t> grey_coverage;  // readback of the colour pass, reused
-  std::vector<int> sample_counts;  // multisample counts of GL_RG8, ascending
+  std::vector<int> sample_counts;           // multisample counts of GL_RG8, ascending
 
   gl::Framebuffer probe_fbo;  // 1x1 GL_RG8, for background_byte
   gl::Renderbuffer probe_color;
@@ -337,13 +364,8 @@ struct Renderer::Impl {
   std::uint8_t background_byte(float gray) {
     if (gray == probed_gray) return probed_byte;
     if (probe_fbo.get() == 0) {
-      probe_color.reset(gl::gen_renderbuffer());
-      glBindRenderbuffer(GL_RENDERBUFFER, probe_color.get());
-      glRenderbufferStorage(GL_RENDERBUFFER, GL_RG8, 1, 1);
-      probe_fbo.reset(gl::gen_framebuffer());
-      glBindFramebuffer(GL_FRAMEBUFFER, probe_fbo.get());
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                                probe_color.get());
+      make_renderbuffer(probe_color, GL_RG8, 1, 1, 1);
+      make_framebuffer(probe_fbo, probe_color.get(), 0, 1, 1);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, probe_fbo.get());
     glClearColor(gray, 0.0f, 0.0f, 0.0f);
@@ -372,35 +394,15 @@ struct Renderer::Impl {
     targets.width = width;
     targets.height = height;
     targets.samples = samples;
-    const auto make_rb = [&](gl::Renderbuffer& rb, GLenum format, int s) {
-      rb.reset(gl::gen_renderbuffer());
-      glBindRenderbuffer(GL_RENDERBUFFER, rb.get());
-      if (s > 1) {
-        glRenderbufferStorageMultisample(GL_RENDERBUFFER, s, format, width, height);
-      } else {
-        glRenderbufferStorage(GL_RENDERBUFFER, format, width, height);
-      }
-    };
-    const auto make_fbo = [&](gl::Framebuffer& fbo, GLuint color, GLuint depth) {
-      fbo.reset(gl::gen_framebuffer());
-      glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-      if (depth != 0) {
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-      }
-      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-        throw RunError("cannot create a " + std::to_string(width) + "x" + std::to_string(height) +
-                       " framebuffer");
-      }
-    };
-    make_rb(targets.ms_color, GL_RG8, samples);
-    make_rb(targets.ms_depth, GL_DEPTH_COMPONENT32F, samples);
-    make_fbo(targets.ms_fbo, targets.ms_color.get(), targets.ms_depth.get());
-    make_rb(targets.resolve_color, GL_RG8, 1);
-    make_fbo(targets.resolve_fbo, targets.resolve_color.get(), 0);
-    make_rb(targets.mask_color, GL_RGBA8, 1);
-    make_rb(targets.mask_depth, GL_DEPTH_COMPONENT32F, 1);
-    make_fbo(targets.mask_fbo, targets.mask_color.get(), targets.mask_depth.get());
+    make_renderbuffer(targets.ms_color, GL_RG8, width, height, samples);
+    make_renderbuffer(targets.ms_depth, GL_DEPTH_COMPONENT32F, width, height, samples);
+    make_framebuffer(targets.ms_fbo, targets.ms_color.get(), targets.ms_depth.get(), width, height);
+    make_renderbuffer(targets.resolve_color, GL_RG8, width, height, 1);
+    make_framebuffer(targets.resolve_fbo, targets.resolve_color.get(), 0, width, height);
+    make_renderbuffer(targets.mask_color, GL_RGBA8, width, height, 1);
+    make_renderbuffer(targets.mask_depth, GL_DEPTH_COMPONENT32F, width, height, 1);
+    make_framebuffer(targets.mask_fbo, targets.mask_color.get(), targets.mask_depth.get(), width,
+                     height);
     gl::check_error("framebuffer setup");
   }
 
@@ -501,8 +503,8 @@ struct Renderer::Impl {
     // resolve costs ~10 ns a pixel, and outside the footprint every sample
     // holds the clear colour, which the split writes as the byte a clear
     // gives (background_byte).
-    const PixelRect r = samples > 1 ? footprint(o.camera, g.box_lo, g.box_hi)
-                                    : PixelRect{0, 0, width, height};
+    const PixelRect r =
+        samples > 1 ? footprint(o.camera, g.box_lo, g.box_hi) : PixelRect{0, 0, width, height};
     const int block_width = std::max(0, r.x1 - r.x0), block_height = std::max(0, r.y1 - r.y0);
     const bool empty = block_width == 0 || block_height == 0;
     if (samples > 1 && !empty) {
@@ -524,9 +526,9 @@ struct Renderer::Impl {
     phase_done(result.phases.readback_ms);
     result.color = Image(width, height, 3);
     result.coverage = Image(width, height, 1);
-    result.covered_pixels = detail::split_grey_coverage(
-        {grey_coverage.data(), r.x0, r.y0, block_width, block_height}, outside, result.color,
-        result.coverage);
+    result.covered_pixels =
+        detail::split_grey_coverage({grey_coverage.data(), r.x0, r.y0, block_width, block_height},
+                                    outside, result.color, result.coverage);
     phase_done(result.phases.convert_ms);
   }
 
