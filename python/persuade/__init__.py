@@ -232,7 +232,8 @@ class Store:
     def samples(self, session, from_us=None, to_us=None):
         """Every stored field of a session's samples with from_us <= device
         time < to_us: time_us (device), x, y, pupil, flags, index,
-        host_time_us, raw_x, raw_y."""
+        host_time_us, raw_x, raw_y, confidence (the tracker's, 0..1; NaN
+        for trackers that report none)."""
         return Columns(self._reader.samples(session, from_us, to_us))
 
     def gaze(self, session):

@@ -153,7 +153,7 @@ py::dict message_dict(const store::MessageRecord& r) {
 py::dict raw_sample_columns(const std::vector<GazeSample>& samples) {
   const auto n = static_cast<py::ssize_t>(samples.size());
   py::array_t<std::int64_t> index(n), time(n), host(n);
-  py::array_t<double> raw_x(n), raw_y(n), x(n), y(n), pupil(n);
+  py::array_t<double> raw_x(n), raw_y(n), x(n), y(n), pupil(n), confidence(n);
   py::array_t<std::uint32_t> flags(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     const GazeSample& s = samples[static_cast<std::size_t>(i)];
@@ -165,6 +165,7 @@ py::dict raw_sample_columns(const std::vector<GazeSample>& samples) {
     x.mutable_data()[i] = s.x_px;
     y.mutable_data()[i] = s.y_px;
     pupil.mutable_data()[i] = s.pupil;
+    confidence.mutable_data()[i] = s.confidence;
     flags.mutable_data()[i] = s.flags;
   }
   py::dict d;
@@ -177,6 +178,7 @@ py::dict raw_sample_columns(const std::vector<GazeSample>& samples) {
   d["host_time_us"] = host;
   d["raw_x"] = raw_x;
   d["raw_y"] = raw_y;
+  d["confidence"] = confidence;
   return d;
 }
 

@@ -39,7 +39,9 @@ def test_samples_messages_calibrations(store):
     s = store.samples(session)
     assert s.time_us.dtype == np.int64 and s.flags.dtype == np.uint32
     assert len(s.time_us) > 100 and np.all(np.diff(s.time_us) > 0)
-    assert set(s.to_pandas().columns) >= {"time_us", "x", "y", "pupil", "flags"}
+    assert set(s.to_pandas().columns) >= {"time_us", "x", "y", "pupil", "flags", "confidence"}
+    # the simulated tracker reports no confidence
+    assert s.confidence.dtype == np.float64 and np.all(np.isnan(s.confidence))
     window = store.samples(session, from_us=int(s.time_us[10]), to_us=int(s.time_us[20]))
     assert list(window.time_us) == list(s.time_us[10:20])
     g = store.gaze(session)

@@ -452,6 +452,15 @@ TEST_F(SessionTest, APupilSessionDrivenByTheVirtualSubjectMatchesTheSimSession) 
   for (const auto& m : pupil_store.messages(session.id))
     info |= m.message.text.rfind("tracker_info manufacturer=Pupil_Labs model=Core", 0) == 0;
   EXPECT_TRUE(info);
+  // Every stored sample has the gaze's confidence; below 0.6 it is track loss.
+  std::int64_t samples = 0;
+  pupil_store.for_each_sample(session.id, INT64_MIN, INT64_MAX, [&](const GazeSample& g) {
+    ++samples;
+    ASSERT_TRUE(g.confidence >= 0 && g.confidence <= 1) << g.index;
+    const bool low = g.confidence < 0.6;
+    EXPECT_EQ(low, (g.flags & kSampleTrackLost) != 0) << g.index;
+  });
+  EXPECT_GT(samples, 5'000);
 
   const auto bids = dir_ / "bids";
   const auto e = persuade::testing::run_persuade(
@@ -462,4 +471,5 @@ TEST_F(SessionTest, APupilSessionDrivenByTheVirtualSubjectMatchesTheSimSession) 
   EXPECT_EQ(sidecar["Manufacturer"], "Pupil Labs");
   EXPECT_EQ(sidecar["ManufacturersModelName"], "Pupil Core");
   EXPECT_EQ(sidecar["SamplingFrequency"], 200.0);
+  EXPECT_EQ(sidecar["Columns"].back(), "confidence");
 }

@@ -113,15 +113,26 @@ TEST(StoreOpen, OtherSchemaVersionIsRefused) {
   sql(path, "PRAGMA user_version = 7");
   EXPECT_EQ(
       input_error_of([&] { StoreReader r(path); }),
-      path.string() + ": store schema version 7 is not supported (this program reads version 2)");
+      path.string() + ": store schema version 7 is not supported (this program reads version 3)");
   EXPECT_EQ(
       input_error_of([&] { RecordingStore::open(path); }),
-      path.string() + ": store schema version 7 is not supported (this program reads version 2)");
+      path.string() + ": store schema version 7 is not supported (this program reads version 3)");
 }
 
-// Schema version 1 (before the validation points' BCEA): read as is, the
-// BCEA reads as NaN; opened for writing, the store is migrated to version 2
-// and every earlier value is kept.
+int user_version_of(const fs::path& path) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &st, nullptr);
+  const int version = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int(st, 0) : -1;
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return version;
+}
+
+// Schema version 1 (before the validation points' BCEA and the samples'
+// confidence): read as is, the BCEA reads as NaN; opened for writing, the
+// store is migrated to the current version and every earlier value is kept.
 TEST(StoreOpen, VersionOneStoresAreReadAndMigratedOnWrite) {
   TempDir dir;
   const auto path = dir / "v1.persuade";
@@ -131,7 +142,8 @@ TEST(StoreOpen, VersionOneStoresAreReadAndMigratedOnWrite) {
   ASSERT_FALSE(before.front().points.empty());
   sql(path,
       "ALTER TABLE validation_point DROP COLUMN precision_bcea_px2; "
-      "ALTER TABLE validation_point DROP COLUMN precision_bcea_deg2; PRAGMA user_version = 1");
+      "ALTER TABLE validation_point DROP COLUMN precision_bcea_deg2; "
+      "ALTER TABLE sample DROP COLUMN confidence; PRAGMA user_version = 1");
   {
     const auto old = StoreReader(path).validations(session);
     ASSERT_EQ(old.size(), before.size());
@@ -143,14 +155,31 @@ TEST(StoreOpen, VersionOneStoresAreReadAndMigratedOnWrite) {
   const auto after = migrated.validations(session);
   EXPECT_EQ(after.front().points.front().accuracy_deg, before.front().points.front().accuracy_deg);
   EXPECT_TRUE(std::isnan(after.front().points.front().precision_bcea_deg2));
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &st, nullptr);
-  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(st, 0), 2);
-  sqlite3_finalize(st);
-  sqlite3_close(db);
+  EXPECT_EQ(user_version_of(path), 3);
+}
+
+// Schema version 2 (before the samples' confidence): the samples read back
+// with NaN confidence, the same before and after the migration on write.
+TEST(StoreOpen, VersionTwoStoresReadSamplesWithoutConfidenceAndMigrate) {
+  TempDir dir;
+  const auto path = dir / "v2.persuade";
+  const auto session = make_populated_store(path).session_s01;
+  const auto before = StoreReader(path).raw_samples(session);
+  ASSERT_FALSE(before.empty());
+  ASSERT_FALSE(std::isnan(before.front().confidence)) << "the fixture records a confidence";
+  sql(path, "ALTER TABLE sample DROP COLUMN confidence; PRAGMA user_version = 2");
+  const auto check = [&](const std::vector<GazeSample>& got) {
+    ASSERT_EQ(got.size(), before.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].device_time_us, before[i].device_time_us);
+      EXPECT_EQ(got[i].flags, before[i].flags);
+      EXPECT_TRUE(std::isnan(got[i].confidence));
+    }
+  };
+  check(StoreReader(path).raw_samples(session));
+  RecordingStore::open(path).reset();
+  EXPECT_EQ(user_version_of(path), 3);
+  check(StoreReader(path).raw_samples(session));
 }
 
 TEST(StoreOpen, SqliteFileOfAnotherProgramIsRefused) {

@@ -7,6 +7,7 @@
 #include <csignal>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -119,6 +120,33 @@ TEST_F(StoreExport, BidsPhysioSidecarCarriesTheRequiredEyeTrackingFields) {
   EXPECT_EQ(j["timestamp"]["Units"], "us");
 }
 
+// A Pupil Core session's physio files carry the gaze confidence as a fifth
+// column, declared in the sidecar; other trackers' files have four.
+TEST(StoreExportPupil, BidsPhysioOfAPupilSessionCarriesConfidence) {
+  TempDir dir;
+  const fs::path store = dir / "pupil.persuade";
+  make_populated_store(store, "pupil://127.0.0.1:50020");
+  const fs::path out = dir / "bids";
+  export_bids(store, out);
+  const fs::path stem = out / "sub-S01/ses-1/beh/sub-S01_ses-1_task-freeviewing_run-2_recording-eye1";
+  const auto j = json_of(fs::path(stem.string() + "_physio.json"));
+  EXPECT_EQ(j["Columns"], nlohmann::json({"timestamp", "x_coordinate", "y_coordinate",
+                                          "pupil_size", "confidence"}));
+  EXPECT_TRUE(j["confidence"].contains("Description"));
+  EXPECT_EQ(j["Manufacturer"], "Pupil Labs");
+  const auto rows = rows_of(gunzip(fs::path(stem.string() + "_physio.tsv.gz")), '\t');
+  ASSERT_EQ(rows.size(), 60u);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const GazeSample s = make_sample(360 + static_cast<std::int64_t>(k));
+    ASSERT_EQ(rows[k].size(), 5u);
+    if (std::isnan(s.confidence)) {
+      EXPECT_EQ(rows[k][4], "n/a");
+    } else {
+      EXPECT_EQ(std::stod(rows[k][4]), s.confidence);
+    }
+  }
+}
+
 TEST_F(StoreExport, BidsPhysioTsvIsHeaderlessGzipWithTheTrialSamples) {
   const fs::path out = dir / "bids";
   export_bids(store, out);
@@ -181,6 +209,9 @@ TEST_F(StoreExport, CsvIsLongFormatWithEveryAttemptAndSampleTrialLinks) {
   EXPECT_EQ(samples[1 + 240][2], std::to_string(written.trial_rerun_first));
   EXPECT_EQ(samples[1 + 30][2], "NA");
   EXPECT_EQ(samples[1 + 3][9], "NA");  // track loss: x_px missing
+  EXPECT_EQ(samples[0][14], "confidence");
+  EXPECT_EQ(std::stod(samples[1 + 2][14]), make_sample(2).confidence);
+  EXPECT_EQ(samples[1 + 4][14], "NA");  // a sample without a confidence
   const std::string messages = read_text(out / "messages.csv");
   EXPECT_NE(messages.find("\"session end, \"\"ok\"\"\""), std::string::npos) << messages;
   EXPECT_EQ(rows_of(read_text(out / "validation.csv"), ',').size(), 1u + 17 + 17);

@@ -116,17 +116,20 @@ GazeSample make_sample(std::int64_t i) {
   s.x_px = lost ? kNaN : 640.0 + std::sin(0.01 * static_cast<double>(i)) * 300.0;
   s.y_px = lost ? kNaN : 512.0 + std::cos(0.01 * static_cast<double>(i)) * 200.0;
   s.pupil = lost ? kNaN : 1200.0 + static_cast<double>(i % 50);
+  // A confidence as Pupil Core reports one (also with lost samples), none
+  // on every fifth sample, as from a tracker that gives none.
+  s.confidence = i % 5 == 4 ? kNaN : 0.25 + 0.005 * static_cast<double>(i % 150);
   s.flags = lost ? kSampleTrackLost : kSampleValid;
   return s;
 }
 
-PopulatedStore populate(RecordingStore& store) {
+PopulatedStore populate(RecordingStore& store, const std::string& tracker_uri) {
   PopulatedStore out;
   store.add_subject(make_subject("S01", 0));
   store.add_subject(make_subject("S02", 1));
   SessionRecord session;
   session.subject_code = "S01";
-  session.tracker_uri = "sim:";
+  session.tracker_uri = tracker_uri;
   session.started_unix_ms = 1765677800000;
   out.session_s01 = store.begin_session(session);
   session.subject_code = "S02";
@@ -170,9 +173,10 @@ PopulatedStore populate(RecordingStore& store) {
   return out;
 }
 
-PopulatedStore make_populated_store(const std::filesystem::path& path) {
+PopulatedStore make_populated_store(const std::filesystem::path& path,
+                                    const std::string& tracker_uri) {
   auto store = RecordingStore::create(path, make_study());
-  PopulatedStore out = populate(*store);
+  PopulatedStore out = populate(*store, tracker_uri);
   store->close();
   return out;
 }

@@ -29,9 +29,11 @@ struct PopulatedStore {
 /// Subjects S01 (included) and S02 (excluded at validation, with a reason),
 /// one session each with calibration, validation, 600 samples at 60 Hz (10 s),
 /// three trials of S01 (position 2 run twice), messages.
-PopulatedStore populate(RecordingStore& store);
+/// `tracker_uri`: the sessions' tracker ("pupil://..." to export confidence).
+PopulatedStore populate(RecordingStore& store, const std::string& tracker_uri = "sim:");
 
 /// Creates `path` and populates it; closes the store.
-PopulatedStore make_populated_store(const std::filesystem::path& path);
+PopulatedStore make_populated_store(const std::filesystem::path& path,
+                                    const std::string& tracker_uri = "sim:");
 
 }  // namespace persuade::store::testing

@@ -208,6 +208,7 @@ TEST_F(StoreRoundTrip, SamplesRoundTripWithNaNAndFlags) {
     expect_same(e.x_px, a.x_px, "x_px");
     expect_same(e.y_px, a.y_px, "y_px");
     expect_same(e.pupil, a.pupil, "pupil");
+    expect_same(e.confidence, a.confidence, "confidence");
     ASSERT_EQ(a.flags, e.flags);
   }
 }

@@ -181,6 +181,8 @@ TEST(PupilZmq, LowConfidenceIsTrackLossAndTheConfidenceIsRecorded) {
     const bool lost = (s.gaze.flags & kSampleTrackLost) != 0;
     const double confidence = s.words[2] / 1000.0;
     EXPECT_EQ(lost, confidence < kPupilDefaultConfidence) << s.gaze.index;
+    // The sample carries it too (to the store), lost or not.
+    EXPECT_DOUBLE_EQ(s.gaze.confidence, confidence) << s.gaze.index;
     if (lost) {
       EXPECT_EQ(s.words[0], 0);
       EXPECT_EQ(s.words[1], 0);

@@ -162,7 +162,7 @@ TEST(TrackerCli, EmulateListAndRecordPupilOverZeroMq) {
   EXPECT_EQ(summary["sequence_missing"], 0);
   EXPECT_EQ(summary["parse_losses"], 0);
   const std::string tsv = read_text(dir / "rec.tsv");
-  EXPECT_NE(tsv.find("# words\tx,y,other,seq"), std::string::npos) << tsv.substr(0, 300);
+  EXPECT_NE(tsv.find("# words\tx,y,confidence,seq"), std::string::npos) << tsv.substr(0, 300);
   std::int64_t rows = 0, expected_index = 0;
   for (std::size_t at = 0; (at = tsv.find('\n', at)) != std::string::npos; ++at) {
     const std::size_t begin = at + 1;

@@ -1,6 +1,7 @@
 #include "persuade/tracker/iscan_protocol.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "persuade/core/error.hpp"
 
@@ -12,8 +13,9 @@ WordRole parse_word_role(std::string_view name) {
   if (name == "pupil") return WordRole::pupil;
   if (name == "seq" || name == "sequence") return WordRole::sequence;
   if (name == "other" || name == "-") return WordRole::other;
+  if (name == "confidence") return WordRole::confidence;
   throw InputError("words: unknown word meaning '" + std::string(name) +
-                   "' (expected x, y, pupil, seq or other)");
+                   "' (expected x, y, pupil, seq, confidence or other)");
 }
 
 std::string_view word_role_name(WordRole role) {
@@ -28,6 +30,8 @@ std::string_view word_role_name(WordRole role) {
       return "seq";
     case WordRole::other:
       return "other";
+    case WordRole::confidence:
+      return "confidence";
   }
   return "other";
 }
@@ -37,6 +41,12 @@ int IscanFormat::word_of(WordRole role) const {
     if (roles[i] == role) return static_cast<int>(i);
   }
   return -1;
+}
+
+double IscanFormat::confidence(std::span<const std::uint16_t> words) const {
+  const int w = word_of(WordRole::confidence);
+  if (w < 0 || static_cast<std::size_t>(w) >= words.size()) return std::numeric_limits<double>::quiet_NaN();
+  return value(static_cast<std::size_t>(w), words[static_cast<std::size_t>(w)]) / 100.0;
 }
 
 double IscanFormat::value(std::size_t word, std::uint16_t raw) const {

@@ -95,7 +95,7 @@ struct PupilTracker::Stream {
 
 IscanFormat pupil_format() {
   IscanFormat f;
-  f.roles = {WordRole::x, WordRole::y, WordRole::other, WordRole::sequence};
+  f.roles = {WordRole::x, WordRole::y, WordRole::confidence, WordRole::sequence};
   f.signed_mask = 0b0011;
   return f;
 }
@@ -311,6 +311,7 @@ void PupilTracker::run() {
     s.gaze.host_time_us = now;
     s.gaze.raw_x = format.value(0, s.words[0]);
     s.gaze.raw_y = format.value(1, s.words[1]);
+    s.gaze.confidence = format.confidence(std::span(s.words.data(), s.word_count));
     s.gaze.flags = flags;
     staged.push_back(s);
   };

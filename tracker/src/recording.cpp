@@ -163,6 +163,7 @@ TsvRecording read_tsv_recording(const std::filesystem::path& file) {
     s.gaze.x_px = number(6 + n, "x_px");
     s.gaze.y_px = number(7 + n, "y_px");
     s.gaze.flags = static_cast<std::uint32_t>(integer(8 + n, "flags"));
+    s.gaze.confidence = rec.header.format.confidence(std::span(s.words.data(), n));
     if (!rec.samples.empty() && s.gaze.device_time_us < rec.samples.back().gaze.device_time_us) {
       throw InputError(SourceLocation{file.string(), line_number, 2},
                        "device_time_us goes backwards");

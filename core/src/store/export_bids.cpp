@@ -134,6 +134,12 @@ void add_device_fields(ordered_json& j, const SessionRecord& session,
   }
 }
 
+// Pupil Core gives each gaze a confidence (the only tracker here that does):
+// its sessions' physio files carry it as a fifth column.
+bool session_has_confidence(const SessionRecord& session) {
+  return session.tracker_uri.rfind("pupil:", 0) == 0;
+}
+
 ordered_json physio_sidecar(const StudyInfo& study, const std::string& task,
                             const SessionRecord& session,
                             const std::vector<CalibrationRecord>& calibrations,
@@ -159,6 +165,15 @@ ordered_json physio_sidecar(const StudyInfo& study, const std::string& task,
                        {"Units", "pixel"}};
   j["pupil_size"] = {{"Description", "Pupil size as reported by the eye tracker"},
                      {"Units", "a.u."}};
+  if (session_has_confidence(session)) {
+    j["Columns"].push_back("confidence");
+    j["confidence"] = {
+        {"Description",
+         "The tracker's confidence in the gaze sample, 0 to 1 (Pupil Core); below the "
+         "driver's threshold (the tracker URI's confidence parameter) the sample is track "
+         "loss and its coordinates are n/a"},
+        {"Units", "arbitrary"}};
+  }
   j["RecordedEye"] = session.recorded_eye;
   j["SampleCoordinateSystem"] = "gaze-on-screen";
   j["SampleCoordinateUnits"] = "pixel";
@@ -387,6 +402,7 @@ ExportSummary export_bids(const fs::path& store_path, const fs::path& out_dir,
     detail::TextSink physio(staging.file(physio_name), true, (out_dir / physio_name).string());
     TimeUs first_sample_us = trial.onset_device_us;
     bool first = true;
+    const bool with_confidence = session_has_confidence(data.session);
     reader.for_each_sample(trial.session_id, trial.onset_device_us, offset,
                            [&](const GazeSample& s) {
                              if (first) first_sample_us = s.device_time_us;
@@ -399,6 +415,10 @@ ExportSummary export_bids(const fs::path& store_path, const fs::path& out_dir,
                              detail::append_number(line, s.valid() ? s.y_px : kNaN, "n/a");
                              line += '\t';
                              detail::append_number(line, s.pupil, "n/a");
+                             if (with_confidence) {
+                               line += '\t';
+                               detail::append_number(line, s.confidence, "n/a");
+                             }
                              line += '\n';
                              physio.maybe_flush();
                              ++summary.samples;

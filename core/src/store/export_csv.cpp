@@ -187,7 +187,7 @@ ExportSummary export_csv(const fs::path& store_path, const fs::path& out_dir, Pr
 
   auto samples = open("samples.csv",
                       "subject,session_id,trial_id,position,index,device_time_us,host_time_us,"
-                      "raw_x,raw_y,x_px,y_px,pupil,valid,flags\n");
+                      "raw_x,raw_y,x_px,y_px,pupil,valid,flags,confidence\n");
   auto messages =
       open("messages.csv", "subject,session_id,trial_id,device_time_us,host_time_us,text\n");
   auto calibration =
@@ -227,6 +227,7 @@ ExportSummary export_csv(const fs::path& store_path, const fs::path& out_dir, Pr
           .num(s.pupil)
           .integer(s.valid() ? 1 : 0)
           .integer(s.flags)
+          .num(s.confidence)
           .end();
       samples->maybe_flush();
       ++summary.samples;

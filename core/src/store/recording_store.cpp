@@ -154,7 +154,7 @@ struct RecordingStore::Impl {
     insert_sample = std::make_unique<Statement>(
         db,
         "INSERT OR IGNORE INTO sample(session_id, idx, device_time_us, host_time_us, raw_x, raw_y, "
-        "x_px, y_px, pupil, flags) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        "x_px, y_px, pupil, flags, confidence) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     insert_message = std::make_unique<Statement>(
         db,
         "INSERT INTO message(session_id, trial_id, device_time_us, host_time_us, text) "
@@ -288,7 +288,8 @@ struct RecordingStore::Impl {
         .bind(7, s.x_px)
         .bind(8, s.y_px)
         .bind(9, s.pupil)
-        .bind(10, static_cast<std::int64_t>(s.flags));
+        .bind(10, static_cast<std::int64_t>(s.flags))
+        .bind(11, s.confidence);
     insert_sample->run();
   }
 

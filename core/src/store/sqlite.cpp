@@ -249,6 +249,7 @@ CREATE TABLE sample(
   x_px REAL, y_px REAL,
   pupil REAL,
   flags INTEGER NOT NULL,
+  confidence REAL,
   PRIMARY KEY (session_id, idx)) WITHOUT ROWID;
 CREATE INDEX sample_by_time ON sample(session_id, device_time_us);
 CREATE TABLE message(
@@ -314,11 +315,16 @@ std::string run_check(const Database& db, Integrity check) {
   return report;
 }
 
-// Version 2 added the BCEA of each validation point (NULL in older rows).
-void migrate_from_version_1(Database& db) {
+// Version 2 added the BCEA of each validation point, version 3 the
+// tracker's confidence of each sample (NULL in older rows). One transaction
+// takes a store from its version to the current one.
+void migrate_to_current(Database& db, std::int64_t from_version) {
   db.exec("BEGIN IMMEDIATE");
-  db.exec("ALTER TABLE validation_point ADD COLUMN precision_bcea_px2 REAL");
-  db.exec("ALTER TABLE validation_point ADD COLUMN precision_bcea_deg2 REAL");
+  if (from_version < 2) {
+    db.exec("ALTER TABLE validation_point ADD COLUMN precision_bcea_px2 REAL");
+    db.exec("ALTER TABLE validation_point ADD COLUMN precision_bcea_deg2 REAL");
+  }
+  if (from_version < 3) db.exec("ALTER TABLE sample ADD COLUMN confidence REAL");
   db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
   db.exec("COMMIT");
 }
@@ -341,11 +347,12 @@ Database open_existing_store(const fs::path& path, bool read_only, Integrity che
     if (version == 0) {
       throw_input(path, "not a persuade recording store (schema version 0)");
     }
-    if (version == 1 && !read_only) {
-      migrate_from_version_1(db);
-    } else if (version == 1) {
-      // Read as is: the reader asks for the version-2 columns only when
-      // they exist (validation points then have no BCEA).
+    const bool older = version >= 1 && version < kSchemaVersion;
+    if (older && !read_only) {
+      migrate_to_current(db, version);
+    } else if (older) {
+      // Read as is: the reader asks for the newer columns only when they
+      // exist (validation points then have no BCEA, samples no confidence).
     } else if (version != kSchemaVersion) {
       throw_input(path, "store schema version " + std::to_string(version) +
                             " is not supported (this program reads version " +

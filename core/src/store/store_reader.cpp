@@ -142,6 +142,7 @@ GazeSample read_sample(const Statement& s) {
   g.y_px = s.column_double(6);
   g.pupil = s.column_double(7);
   g.flags = static_cast<std::uint32_t>(s.column_int(8));
+  g.confidence = s.column_double(9);
   return g;
 }
 
@@ -165,10 +166,14 @@ class TimeOrder {
   TimeUs previous_ = INT64_MIN;
 };
 
-constexpr const char* kSampleQuery =
-    "SELECT idx, device_time_us, host_time_us, raw_x, raw_y, x_px, y_px, pupil, flags FROM sample "
-    "WHERE session_id = ? AND device_time_us >= ? AND device_time_us < ? "
-    "ORDER BY device_time_us, idx";
+// Stores older than version 3 have no confidence column: it reads as NULL.
+std::string sample_query(int schema_version) {
+  return std::string("SELECT idx, device_time_us, host_time_us, raw_x, raw_y, x_px, y_px, pupil, "
+                     "flags, ") +
+         (schema_version >= 3 ? "confidence" : "NULL") +
+         " FROM sample WHERE session_id = ? AND device_time_us >= ? AND device_time_us < ? "
+         "ORDER BY device_time_us, idx";
+}
 
 }  // namespace
 
@@ -277,7 +282,7 @@ std::optional<TrialRecord> StoreReader::trial(std::int64_t trial_id) const {
 
 GazeTrace StoreReader::samples(std::int64_t session_id, TimeUs from_us, TimeUs to_us) const {
   return impl_->guarded([&] {
-    Statement s(impl_->db, kSampleQuery);
+    Statement s(impl_->db, sample_query(impl_->schema_version).c_str());
     s.bind_all(session_id, from_us, to_us);
     GazeTrace trace;
     TimeOrder order(session_id);
@@ -294,7 +299,7 @@ GazeTrace StoreReader::samples(std::int64_t session_id, TimeUs from_us, TimeUs t
 std::vector<GazeSample> StoreReader::raw_samples(std::int64_t session_id, TimeUs from_us,
                                                  TimeUs to_us) const {
   return impl_->guarded([&] {
-    Statement s(impl_->db, kSampleQuery);
+    Statement s(impl_->db, sample_query(impl_->schema_version).c_str());
     s.bind_all(session_id, from_us, to_us);
     std::vector<GazeSample> out;
     TimeOrder order(session_id);
@@ -309,7 +314,7 @@ std::vector<GazeSample> StoreReader::raw_samples(std::int64_t session_id, TimeUs
 void StoreReader::for_each_sample(std::int64_t session_id, TimeUs from_us, TimeUs to_us,
                                   const std::function<void(const GazeSample&)>& visit) const {
   impl_->guarded([&] {
-    Statement s(impl_->db, kSampleQuery);
+    Statement s(impl_->db, sample_query(impl_->schema_version).c_str());
     s.bind_all(session_id, from_us, to_us);
     TimeOrder order(session_id);
     while (s.step()) {

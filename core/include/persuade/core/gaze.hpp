@@ -30,6 +30,9 @@ struct GazeSample {
   double x_px = kNaN;        ///< screen pixels after calibration (origin top-left)
   double y_px = kNaN;
   double pupil = kNaN;       ///< device units
+  /// The tracker's own confidence in the sample, 0..1 (Pupil Core's gaze
+  /// confidence); NaN for trackers that report none (ISCAN, Gazepoint).
+  double confidence = kNaN;
   std::uint32_t flags = 0;   ///< SampleFlags
 
   bool valid() const { return (flags & kSampleValid) != 0; }

@@ -31,9 +31,11 @@ enum class WordRole : std::uint8_t {
   pupil,     ///< pupil size
   sequence,  ///< a record counter (the emulator's --sequence-word; not an ISCAN output)
   other,     ///< recorded raw, otherwise ignored
+  confidence,  ///< the tracker's confidence in percent (Pupil Core's records; not an ISCAN output)
 };
 
-/// "x", "y", "pupil", "seq", "other" (also "-" for other). Throws InputError.
+/// "x", "y", "pupil", "seq", "confidence", "other" (also "-" for other).
+/// Throws InputError.
 WordRole parse_word_role(std::string_view name);
 std::string_view word_role_name(WordRole role);
 
@@ -57,6 +59,9 @@ struct IscanFormat {
   bool is_signed(std::size_t word) const { return ((signed_mask >> word) & 1u) != 0; }
   /// Index of the first word with `role`, or -1.
   int word_of(WordRole role) const;
+  /// The confidence (0..1) a record's words carry, NaN when no word has
+  /// the confidence role.
+  double confidence(std::span<const std::uint16_t> words) const;
   /// Device value of a raw word: (signed or unsigned 16-bit) / 10.
   double value(std::size_t word, std::uint16_t raw) const;
   /// Throws InputError when there are no words or more than six.

@@ -23,7 +23,7 @@ namespace persuade::store {
 
 /// Version of the table layout, kept in `PRAGMA user_version`. A store with
 /// another value is refused with an InputError.
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 /// The study a store belongs to: written once when the store is created.
 struct StudyInfo {
