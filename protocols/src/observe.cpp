@@ -38,14 +38,10 @@ InputError file_error(const fs::path& file, const std::string& message,
 }
 
 // The image as drawn: scaled to the placement's rectangle (whole pixels).
-cv::Mat as_drawn(const cv::Mat& pixels, const analysis::StimulusPlacement& placement) {
-  const cv::Size drawn(std::max(1, static_cast<int>(std::lround(placement.drawn.width_px))),
-                       std::max(1, static_cast<int>(std::lround(placement.drawn.height_px))));
-  if (drawn == pixels.size()) return pixels;
-  cv::Mat out;
-  const bool shrinking = drawn.width < pixels.cols;
-  cv::resize(pixels, out, drawn, 0, 0, shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
+cv::Mat as_placed(const cv::Mat& pixels, const analysis::StimulusPlacement& placement) {
+  return as_drawn(pixels,
+                  cv::Size(std::max(1, static_cast<int>(std::lround(placement.drawn.width_px))),
+                           std::max(1, static_cast<int>(std::lround(placement.drawn.height_px)))));
 }
 
 }  // namespace
@@ -81,7 +77,7 @@ ObservedImage load_image(const fs::path& file, const DisplayGeometry& display) {
   image.height = pixels.rows;
   image.placement = analysis::StimulusPlacement::fit(display, pixels.cols, pixels.rows);
   image.maps = std::make_shared<const AttentionMaps>(
-      attention_maps_of_pixels(as_drawn(pixels, image.placement)));
+      attention_maps_of_pixels(as_placed(pixels, image.placement)));
   return image;
 }
 

@@ -523,9 +523,13 @@ void VirtualObserver::on_fixation_cross(ScreenPoint centre, TimeUs t) {
   impl_->look_at_target(centre, t);
 }
 
-void VirtualObserver::on_stimulus(const fs::path& stimulus_png, ScreenPoint top_left, TimeUs t) {
-  const auto maps = impl_->cache->get(stimulus_png);
-  impl_->look_at_stimulus(*maps, top_left, t);
+void VirtualObserver::on_stimulus(const fs::path& stimulus_png, const ScreenRect& drawn,
+                                  TimeUs t) {
+  // The maps of the image as drawn, so the observer plans in screen pixels.
+  const auto maps =
+      impl_->cache->get(stimulus_png, static_cast<int>(std::lround(drawn.width_px)),
+                        static_cast<int>(std::lround(drawn.height_px)));
+  impl_->look_at_stimulus(*maps, {drawn.x_px, drawn.y_px}, t);
 }
 
 void VirtualObserver::view(const AttentionMaps& maps, ScreenPoint top_left, TimeUs t) {

@@ -172,12 +172,24 @@ AttentionMaps attention_maps_of_pixels(const cv::Mat& bgr, double cell_px, doubl
   return maps;
 }
 
+cv::Mat as_drawn(const cv::Mat& pixels, cv::Size size) {
+  if (size == pixels.size()) return pixels;
+  cv::Mat out;
+  const bool shrinking = size.width < pixels.cols;
+  cv::resize(pixels, out, size, 0, 0, shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
+
 AttentionMaps compute_attention_maps(const fs::path& stimulus_png, double cell_px,
-                                     double blur_sd_px) {
+                                     double blur_sd_px, int drawn_width_px, int drawn_height_px) {
   if (!(cell_px >= 1)) throw InputError("attention maps: cell size must be at least 1 px");
-  const cv::Mat bgr = cv::imread(stimulus_png.string(), cv::IMREAD_COLOR);
-  if (bgr.empty())
+  const cv::Mat file_pixels = cv::imread(stimulus_png.string(), cv::IMREAD_COLOR);
+  if (file_pixels.empty())
     throw InputError(SourceLocation{stimulus_png.string(), {}, {}}, "cannot read image");
+  const cv::Size drawn = drawn_width_px > 0 && drawn_height_px > 0
+                             ? cv::Size(drawn_width_px, drawn_height_px)
+                             : file_pixels.size();
+  const cv::Mat bgr = as_drawn(file_pixels, drawn);
   AttentionMaps maps = attention_maps_of_pixels(bgr, cell_px, blur_sd_px);
   const cv::Size grid(maps.grid_width, maps.grid_height);
 
@@ -187,33 +199,38 @@ AttentionMaps compute_attention_maps(const fs::path& stimulus_png, double cell_p
     cv::Mat mesh = cv::imread(mesh_file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
     if (mesh.empty())
       throw InputError(SourceLocation{mesh_file.string(), {}, {}}, "cannot read image");
-    if (mesh.size() != bgr.size()) {
+    if (mesh.size() != file_pixels.size()) {
       throw InputError(SourceLocation{mesh_file.string(), {}, {}},
                        "mesh-saliency image is " + std::to_string(mesh.cols) + "x" +
                            std::to_string(mesh.rows) + ", the stimulus " +
-                           std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows));
+                           std::to_string(file_pixels.cols) + "x" +
+                           std::to_string(file_pixels.rows));
     }
     mesh.convertTo(mesh, CV_32F);
+    mesh = as_drawn(mesh, drawn);
     maps.mesh_saliency = to_vector(to_grid(mesh, grid, blur_sd_px));
   }
   return maps;
 }
 
-std::shared_ptr<const AttentionMaps> AttentionMapCache::get(const fs::path& stimulus_png) {
+std::shared_ptr<const AttentionMaps> AttentionMapCache::get(const fs::path& stimulus_png,
+                                                         int drawn_width_px, int drawn_height_px) {
   std::error_code ec;
   const auto size = fs::file_size(stimulus_png, ec);
   const auto stamp = fs::last_write_time(stimulus_png, ec).time_since_epoch().count();
   const auto mesh_stamp =
       fs::last_write_time(mesh_saliency_path(stimulus_png), ec).time_since_epoch().count();
   const std::string key = stimulus_png.string() + "|" + std::to_string(size) + "|" +
-                          std::to_string(stamp) + "|" + std::to_string(mesh_stamp);
+                          std::to_string(stamp) + "|" + std::to_string(mesh_stamp) + "|" +
+                          std::to_string(drawn_width_px) + "x" + std::to_string(drawn_height_px);
   {
     std::lock_guard lock(mutex_);
     for (const auto& [k, maps] : entries_) {
       if (k == key) return maps;
     }
   }
-  auto maps = std::make_shared<const AttentionMaps>(compute_attention_maps(stimulus_png));
+  auto maps = std::make_shared<const AttentionMaps>(
+      compute_attention_maps(stimulus_png, 16, 40, drawn_width_px, drawn_height_px));
   std::lock_guard lock(mutex_);
   entries_.emplace_back(key, maps);
   return maps;

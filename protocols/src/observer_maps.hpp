@@ -12,4 +12,8 @@ namespace persuade::protocols {
 AttentionMaps attention_maps_of_pixels(const cv::Mat& image, double cell_px = 16,
                                        double blur_sd_px = 40);
 
+/// `pixels` as drawn at `size` (whole pixels): itself at its own size, else
+/// resized (area averaging when shrinking, bilinear when enlarging).
+cv::Mat as_drawn(const cv::Mat& pixels, cv::Size size);
+
 }  // namespace persuade::protocols

@@ -42,7 +42,7 @@ class SteeredSubject final : public VirtualSubject {
   std::shared_ptr<tracker::GazeSource> gaze() override { return eye_; }
   void on_target(ScreenPoint p, TimeUs t) override { look(p, t, true); }
   void on_fixation_cross(ScreenPoint p, TimeUs t) override { look(p, t, true); }
-  void on_stimulus(const fs::path&, ScreenPoint, TimeUs t) override {
+  void on_stimulus(const fs::path&, const ScreenRect&, TimeUs t) override {
     // Wander: a dozen fixations over the central 60 % of the screen.
     std::uniform_real_distribution<double> ux(0.2 * width_, 0.8 * width_);
     std::uniform_real_distribution<double> uy(0.2 * height_, 0.8 * height_);
@@ -195,6 +195,7 @@ class Runner final : public stimulus::PresenterSink, private tracker::SampleSink
   tracker::Tracker* tracker_ = nullptr;  // owned_tracker_ or SessionOptions::tracker
   std::unique_ptr<stimulus::GazeMonitor> monitor_;  // before presenter_: outlives it
   std::unique_ptr<stimulus::Presenter> presenter_;
+  stimulus::PresenterConfig presenter_config_;  // what presenter_ was opened with
   std::unique_ptr<tracker::Recorder> recorder_;  // pull -> calibrate -> on_samples
   tracker::CalibrationSession* calibration_ = nullptr;  // while calibrating
   SessionOutcome out_;
@@ -295,6 +296,7 @@ void Runner::open_devices() {
   pc.surface_markers = uri.rfind("pupil:", 0) == 0;
   // Fast mode moves the clock in the presenter's deadline sleeps: never vsync.
   if (o_.redraw_only_on_change) pc.allow_vsync = false;
+  presenter_config_ = pc;
   presenter_ = stimulus::open_presenter(
       o_.headless ? stimulus::PresenterBackend::headless : stimulus::PresenterBackend::window, pc,
       *clock_, this);
@@ -585,9 +587,8 @@ void Runner::run_trial(const Trial& t) {
       rec.roi_mask_sha256 = mask->second.sha256;
     }
   }
-  rec.placement = {(p_.display.width_px - picture.width) / 2.0,
-                   (p_.display.height_px - picture.height) / 2.0,
-                   static_cast<double>(picture.width), static_cast<double>(picture.height)};
+  // Where the presenter draws it (scaled down to clear Pupil's markers).
+  rec.placement = stimulus::stimulus_rect(presenter_config_, picture.width, picture.height);
   // The monitor outlines the analysis region (read now, not after the onset).
   stimulus::Image roi;
   if (monitor_ && !rec.roi_mask_path.empty())
@@ -612,8 +613,7 @@ void Runner::run_trial(const Trial& t) {
       announced = true;
       onset = onset_device_;
       if (o_.virtual_subject) {
-        o_.virtual_subject->on_stimulus(manifest_.path_of(img->file),
-                                        {rec.placement.x_px, rec.placement.y_px}, onset);
+        o_.virtual_subject->on_stimulus(manifest_.path_of(img->file), rec.placement, onset);
       }
       if (o_.abort_after_onset_of == t.position) throw StoppedBySubject{};
     }

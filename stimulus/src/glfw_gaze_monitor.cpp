@@ -162,11 +162,12 @@ struct GazeMonitor::Impl {
     if (screen == Screen::stimulus && !image.empty()) {
       // Blits obey the scissor test: draw the image with it off.
       glDisable(GL_SCISSOR_TEST);
-      const double x = (sw - image.width) / 2, y = (sh - image.height) / 2;
+      const ScreenRect r = stimulus_rect(screen_config, image.width, image.height);
+      const double x = std::trunc(r.x_px), y = std::trunc(r.y_px);
       const auto wx0 = GLint(std::lround(v.left + x * v.scale));
-      const auto wx1 = GLint(std::lround(v.left + (x + image.width) * v.scale));
+      const auto wx1 = GLint(std::lround(v.left + (x + r.width_px) * v.scale));
       const auto top = GLint(std::lround(v.top + y * v.scale));
-      const auto bottom = GLint(std::lround(v.top + (y + image.height) * v.scale));
+      const auto bottom = GLint(std::lround(v.top + (y + r.height_px) * v.scale));
       glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo.get());
       // Texture row 0 is the image's top row: flip while copying.
       glBlitFramebuffer(0, 0, image.width, image.height, wx0, v.fb_height - top, wx1,

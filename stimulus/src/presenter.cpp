@@ -293,13 +293,16 @@ class FramePresenter final : public Presenter {
     glClearColor(gray, gray, gray, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
     if (screen == Screen::stimulus && image_width > 0) {
-      const int x0 = (config.width_px - image_width) / 2;
-      const int top = (config.height_px - image_height) / 2;
+      const ScreenRect r = stimulus_rect(config, image_width, image_height);
+      // Truncated as the integer halving of the centred case always was.
+      const int x0 = static_cast<int>(r.x_px), top = static_cast<int>(r.y_px);
+      const int dw = static_cast<int>(r.width_px), dh = static_cast<int>(r.height_px);
+      const bool scaled = dw != image_width || dh != image_height;
       glBindFramebuffer(GL_READ_FRAMEBUFFER, image_fbo.get());
       // Texture row 0 is the image's top row: flip while copying.
-      glBlitFramebuffer(0, 0, image_width, image_height, x0, config.height_px - top,
-                        x0 + image_width, config.height_px - top - image_height,
-                        GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      glBlitFramebuffer(0, 0, image_width, image_height, x0, config.height_px - top, x0 + dw,
+                        config.height_px - top - dh, GL_COLOR_BUFFER_BIT,
+                        scaled ? GL_LINEAR : GL_NEAREST);
     }
     glEnable(GL_SCISSOR_TEST);
     if (screen == Screen::fixation) {

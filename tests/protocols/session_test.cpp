@@ -22,6 +22,7 @@
 #include "persuade/protocols/session.hpp"
 #include "persuade/tracker/tracker.hpp"
 #include "persuade/protocols/stimuli.hpp"
+#include "persuade/stimulus/presenter.hpp"
 #include "small_study.hpp"
 #include "test_support.hpp"
 #include "x_display.hpp"
@@ -445,6 +446,25 @@ TEST_F(SessionTest, APupilSessionDrivenByTheVirtualSubjectMatchesTheSimSession) 
   ASSERT_EQ(pupil.exit_status, 0) << pupil.err;
   const store::StoreReader sim_store(dir_ / "sim.sqlite"), pupil_store(dir_ / "pupil.sqlite");
   expect_same_trials(sim_store, pupil_store, 1e6 / protocol_.display.refresh_hz);
+  // Each stimulus was drawn (and stored) where the presenter puts it with
+  // the markers on: the sim session's own-size rectangle, shrunk if it
+  // would cover a marker.
+  stimulus::PresenterConfig with_markers;
+  with_markers.width_px = protocol_.display.width_px;
+  with_markers.height_px = protocol_.display.height_px;
+  with_markers.surface_markers = true;
+  const auto sim_trials = sim_store.complete_trials(), pupil_trials = pupil_store.complete_trials();
+  ASSERT_EQ(pupil_trials.size(), sim_trials.size());
+  for (std::size_t i = 0; i < sim_trials.size(); ++i) {
+    const ScreenRect& own = sim_trials[i].placement;
+    const ScreenRect expected = stimulus::stimulus_rect(
+        with_markers, static_cast<int>(own.width_px), static_cast<int>(own.height_px));
+    const ScreenRect& got = pupil_trials[i].placement;
+    EXPECT_EQ(got.x_px, expected.x_px) << "position " << sim_trials[i].position;
+    EXPECT_EQ(got.y_px, expected.y_px);
+    EXPECT_EQ(got.width_px, expected.width_px);
+    EXPECT_EQ(got.height_px, expected.height_px);
+  }
   const auto session = pupil_store.sessions("P01").at(0);
   EXPECT_DOUBLE_EQ(session.sampling_rate_hz, 200);
   EXPECT_EQ(pupil_store.integrity_check(), "ok");

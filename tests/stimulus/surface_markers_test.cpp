@@ -8,6 +8,9 @@
 #include <X11/Xlib.h>
 #include <X11/Xutil.h>
 
+#include <algorithm>
+#include <utility>
+
 #include <opencv2/aruco.hpp>
 #include <opencv2/core.hpp>
 
@@ -89,6 +92,77 @@ TEST(SurfaceMarkers, TheFourCornerMarkersAreFoundOnScreenByAnAprilTagDetector) {
   // The stimulus, centred, is what the presenter uploaded: its top-left pixel.
   const int x0 = (config.width_px - 320) / 2, y0 = (config.height_px - 256) / 2;
   EXPECT_NEAR(screen.at<std::uint8_t>(y0, x0), (0 + 40 + 80) / 3, 2);
+}
+
+// A stimulus the size of the screen is drawn scaled down into
+// stimulus_rect, clear of the four corner squares: the markers are all
+// found, each corner square shows the marker's white zone, and the image's
+// own grey fills the rectangle up to its edges.
+TEST(SurfaceMarkers, AFullScreenStimulusIsScaledToLeaveTheMarkersFree) {
+  ASSERT_TRUE(persuade::testing::ensure_x_display()) << "no X display and Xvfb could not be started";
+  PresenterConfig config = persuade::testing::small_presenter_config();
+  config.virtual_photodiode = false;
+  config.surface_markers = true;
+  SteadyClock clock;
+  auto presenter = open_presenter(PresenterBackend::window, config, clock, nullptr);
+  Image image(config.width_px, config.height_px, 1);
+  std::fill(image.pixels.begin(), image.pixels.end(), std::uint8_t{40});
+  presenter->show_image(image);
+  for (int i = 0; i < 5; ++i) presenter->step();
+  const cv::Mat screen = grab_screen(config.width_px, config.height_px);
+  ASSERT_FALSE(screen.empty());
+
+  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(screen, dictionary, corners, ids);
+  EXPECT_EQ(ids.size(), 4u);
+
+  const ScreenRect r = stimulus_rect(config, image.width, image.height);
+  const int x0 = static_cast<int>(r.x_px), y0 = static_cast<int>(r.y_px);
+  const int x1 = x0 + static_cast<int>(r.width_px) - 1, y1 = y0 + static_cast<int>(r.height_px) - 1;
+  ASSERT_LT(r.width_px, config.width_px);
+  // The image's grey at the rectangle's four corners, the marker's white
+  // quiet zone at each screen corner.
+  for (const auto& [x, y] : {std::pair{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}})
+    EXPECT_NEAR(screen.at<std::uint8_t>(y, x), 40, 2) << x << "," << y;
+  const int w = config.width_px - 1, h = config.height_px - 1;
+  for (const auto& [x, y] : {std::pair{0, 0}, {w, 0}, {w, h}, {0, h}})
+    EXPECT_EQ(screen.at<std::uint8_t>(y, x), 255) << x << "," << y;
+}
+
+// stimulus_rect: centred at its own size unless a marker would be covered,
+// then the smallest uniform shrink that clears the corner squares.
+TEST(SurfaceMarkers, StimulusRectShrinksOnlyWhatWouldCoverAMarker) {
+  PresenterConfig config;
+  config.width_px = 1280;
+  config.height_px = 1024;
+  const auto same = [](const ScreenRect& a, const ScreenRect& b) {
+    return a.x_px == b.x_px && a.y_px == b.y_px && a.width_px == b.width_px &&
+           a.height_px == b.height_px;
+  };
+  // No markers: centred, even when it fills the screen (or is larger).
+  EXPECT_TRUE(same(stimulus_rect(config, 1280, 1024), {0, 0, 1280, 1024}));
+  EXPECT_TRUE(same(stimulus_rect(config, 641, 400), {319.5, 312, 641, 400}));
+  config.surface_markers = true;  // corner squares of 100 px
+  // The paper's full-screen stimulus: 1080 x 864 at (100, 80).
+  EXPECT_TRUE(same(stimulus_rect(config, 1280, 1024), {100, 80, 1080, 864}));
+  // A wide panorama is limited by its height: 824 px high.
+  const ScreenRect wide = stimulus_rect(config, 1280, 900);
+  EXPECT_EQ(wide.height_px, 824);
+  EXPECT_EQ(wide.width_px, 1172);  // 1280 x 824 / 900, rounded
+  EXPECT_EQ(wide.y_px, 100);
+  // Narrow or low enough to pass between the corners: untouched.
+  EXPECT_TRUE(same(stimulus_rect(config, 1080, 1024), {100, 0, 1080, 1024}));
+  EXPECT_TRUE(same(stimulus_rect(config, 1280, 824), {0, 100, 1280, 824}));
+  EXPECT_TRUE(same(stimulus_rect(config, 320, 256), {480, 384, 320, 256}));
+  // The drawn rectangle never reaches into a corner square.
+  for (const auto& [w, h] : {std::pair{1280, 1024}, {1600, 1200}, {1280, 900}, {2000, 500}}) {
+    const ScreenRect r = stimulus_rect(config, w, h);
+    const bool clear_x = r.x_px >= 100 && r.x_px + r.width_px <= 1180;
+    const bool clear_y = r.y_px >= 100 && r.y_px + r.height_px <= 924;
+    EXPECT_TRUE(clear_x || clear_y) << w << "x" << h;
+  }
 }
 
 TEST(SurfaceMarkers, AnIdOutsideTheDictionaryIsRefused) {

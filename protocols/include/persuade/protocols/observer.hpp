@@ -131,9 +131,11 @@ struct AttentionMaps {
 };
 
 /// Computes the maps of `stimulus_png` (and STEM.saliency.png when it
-/// exists). Throws InputError "<file>: cannot read image".
+/// exists) as drawn at drawn_width_px x drawn_height_px (0: the file's own
+/// size). Throws InputError "<file>: cannot read image".
 AttentionMaps compute_attention_maps(const std::filesystem::path& stimulus_png, double cell_px = 16,
-                                     double blur_sd_px = 40);
+                                     double blur_sd_px = 40, int drawn_width_px = 0,
+                                     int drawn_height_px = 0);
 
 /// The chance of each grid cell to be chosen as the next target before
 /// inhibition of return and the saccade-length preference:
@@ -145,10 +147,12 @@ std::vector<double> selection_map(const AttentionMaps& maps, const ObserverParam
 /// Path of the mesh-saliency image of a stimulus: STEM.saliency.png.
 std::filesystem::path mesh_saliency_path(const std::filesystem::path& stimulus_png);
 
-/// Maps computed once per file (keyed by path, size and modification time).
+/// Maps computed once per file and drawn size (keyed by path, file size,
+/// modification time and drawn size; 0 x 0: the file's own size).
 class AttentionMapCache {
  public:
-  std::shared_ptr<const AttentionMaps> get(const std::filesystem::path& stimulus_png);
+  std::shared_ptr<const AttentionMaps> get(const std::filesystem::path& stimulus_png,
+                                           int drawn_width_px = 0, int drawn_height_px = 0);
 
  private:
   std::mutex mutex_;
@@ -177,7 +181,7 @@ class VirtualObserver final : public VirtualSubject {
   std::shared_ptr<tracker::GazeSource> gaze() override;
   void on_target(ScreenPoint target, TimeUs device_time_us) override;
   void on_fixation_cross(ScreenPoint centre, TimeUs device_time_us) override;
-  void on_stimulus(const std::filesystem::path& stimulus_png, ScreenPoint top_left,
+  void on_stimulus(const std::filesystem::path& stimulus_png, const ScreenRect& drawn,
                    TimeUs device_time_us) override;
   void on_blank(TimeUs device_time_us) override;
   bool clicks_at(TimeUs device_time_us) override;

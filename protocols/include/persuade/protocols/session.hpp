@@ -80,9 +80,9 @@ class VirtualSubject {
   virtual std::shared_ptr<tracker::GazeSource> gaze() = 0;
   virtual void on_target(ScreenPoint target, TimeUs device_time_us) = 0;
   virtual void on_fixation_cross(ScreenPoint centre, TimeUs device_time_us) = 0;
-  /// `stimulus_png` is the image on screen, drawn with its top-left corner
-  /// at `top_left`.
-  virtual void on_stimulus(const std::filesystem::path& stimulus_png, ScreenPoint top_left,
+  /// `stimulus_png` is the image on screen, drawn into `drawn` (its own size
+  /// centred, or scaled down: stimulus::stimulus_rect).
+  virtual void on_stimulus(const std::filesystem::path& stimulus_png, const ScreenRect& drawn,
                            TimeUs device_time_us) = 0;
   virtual void on_blank(TimeUs device_time_us) = 0;
   /// True when the subject clicks on the current screen at `now_us`.

@@ -44,6 +44,7 @@
 
 #include "persuade/core/clock.hpp"
 #include "persuade/core/gaze.hpp"
+#include "persuade/core/screen.hpp"
 #include "persuade/stimulus/image.hpp"
 
 namespace persuade::stimulus {
@@ -85,6 +86,15 @@ struct PresenterConfig {
 };
 
 enum class Screen { blank, fixation, stimulus, target };
+
+/// Where the presenter draws an image_width x image_height stimulus: centred
+/// at its own size, or, when the surface markers are on and the centred
+/// image would cover a marker's corner square (10 cells, the marker with
+/// its white zone), scaled down uniformly, centred, to whole pixels, just
+/// enough to leave those squares free (a 1280 x 1024 image on a 1280 x 1024
+/// screen with 10 px cells: 1080 x 864 at (100, 80)). The session stores
+/// this rectangle with each trial, so the analysis maps gaze through it.
+ScreenRect stimulus_rect(const PresenterConfig& config, int image_width, int image_height);
 
 /// One flip.
 struct FrameRecord {

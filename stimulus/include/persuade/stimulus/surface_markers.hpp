@@ -9,8 +9,8 @@
 //
 // Each marker is 8 x 8 cells (6 x 6 data bits inside a one-cell black
 // border) on a white quiet zone of one cell, the zone touching the screen's
-// corner; stimuli are centred, so they stay clear of the markers when they
-// leave 10 cells free at each corner.
+// corner; the presenter shrinks a stimulus that would cover one
+// (stimulus_rect in presenter.hpp).
 //
 // Thread safety: plain functions.
 #include <array>
