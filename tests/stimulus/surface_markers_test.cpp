@@ -49,23 +49,40 @@ cv::Mat grab_screen(int w, int h) {
   return grey;
 }
 
-TEST(SurfaceMarkers, TheFourCornerMarkersAreFoundOnScreenByAnAprilTagDetector) {
-  ASSERT_TRUE(persuade::testing::ensure_x_display()) << "no X display and Xvfb could not be started";
+PresenterConfig marker_config() {
   PresenterConfig config = persuade::testing::small_presenter_config();
   config.virtual_photodiode = false;  // it would cover a marker
   config.surface_markers = true;
-  SteadyClock clock;
-  auto presenter = open_presenter(PresenterBackend::window, config, clock, nullptr);
-  const Image image = persuade::testing::gradient_image(320, 256);
-  presenter->show_image(image);
-  for (int i = 0; i < 5; ++i) presenter->step();
-  const cv::Mat screen = grab_screen(config.width_px, config.height_px);
-  ASSERT_FALSE(screen.empty());
+  return config;
+}
 
-  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+/// What a window presenter with the markers on shows of `image`, grabbed
+/// from the X server, and the AprilTag markers OpenCV finds on it.
+struct MarkerScreen {
+  cv::Mat screen;
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
-  cv::aruco::detectMarkers(screen, dictionary, corners, ids);
+};
+
+MarkerScreen show_with_markers(const PresenterConfig& config, const Image& image) {
+  SteadyClock clock;
+  auto presenter = open_presenter(PresenterBackend::window, config, clock, nullptr);
+  presenter->show_image(image);
+  for (int i = 0; i < 5; ++i) presenter->step();
+  MarkerScreen out;
+  out.screen = grab_screen(config.width_px, config.height_px);
+  if (out.screen.empty()) return out;
+  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  cv::aruco::detectMarkers(out.screen, dictionary, out.corners, out.ids);
+  return out;
+}
+
+TEST(SurfaceMarkers, TheFourCornerMarkersAreFoundOnScreenByAnAprilTagDetector) {
+  ASSERT_TRUE(persuade::testing::ensure_x_display()) << "no X display and Xvfb could not be started";
+  const PresenterConfig config = marker_config();
+  const auto [screen, corners, ids] =
+      show_with_markers(config, persuade::testing::gradient_image(320, 256));
+  ASSERT_FALSE(screen.empty());
   ASSERT_EQ(ids.size(), 4u);
   const auto layout = surface_marker_layout(config.width_px, config.height_px,
                                             config.surface_marker_cell_px);
@@ -100,23 +117,13 @@ TEST(SurfaceMarkers, TheFourCornerMarkersAreFoundOnScreenByAnAprilTagDetector) {
 // own grey fills the rectangle up to its edges.
 TEST(SurfaceMarkers, AFullScreenStimulusIsScaledToLeaveTheMarkersFree) {
   ASSERT_TRUE(persuade::testing::ensure_x_display()) << "no X display and Xvfb could not be started";
-  PresenterConfig config = persuade::testing::small_presenter_config();
-  config.virtual_photodiode = false;
-  config.surface_markers = true;
-  SteadyClock clock;
-  auto presenter = open_presenter(PresenterBackend::window, config, clock, nullptr);
+  const PresenterConfig config = marker_config();
   Image image(config.width_px, config.height_px, 1);
   std::fill(image.pixels.begin(), image.pixels.end(), std::uint8_t{40});
-  presenter->show_image(image);
-  for (int i = 0; i < 5; ++i) presenter->step();
-  const cv::Mat screen = grab_screen(config.width_px, config.height_px);
+  const MarkerScreen shown = show_with_markers(config, image);
+  const cv::Mat& screen = shown.screen;
   ASSERT_FALSE(screen.empty());
-
-  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
-  cv::aruco::detectMarkers(screen, dictionary, corners, ids);
-  EXPECT_EQ(ids.size(), 4u);
+  EXPECT_EQ(shown.ids.size(), 4u);
 
   const ScreenRect r = stimulus_rect(config, image.width, image.height);
   const int x0 = static_cast<int>(r.x_px), y0 = static_cast<int>(r.y_px);
