@@ -32,7 +32,7 @@ set(PERSUADE_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory holding the shared meshes and statistics data")
 
 # Modules, in dependency order. Each is one library target persuade::<module>.
-set(PERSUADE_MODULES core analysis filter tracker stimulus protocols)
+set(PERSUADE_MODULES core store analysis filter tracker stimulus protocols)
 foreach(module IN LISTS PERSUADE_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -13,7 +13,7 @@ endif()
 persuade_module(analysis
   SOURCES ${ANALYSIS_SOURCES}
   PUBLIC_DEPS persuade::core
-  PRIVATE_DEPS Boost::boost ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS persuade::store Boost::boost ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(persuade_analysis SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Statistics: Eigen for the least-squares ANOVA models (private, kept out of headers).
 target_link_libraries(persuade_analysis PRIVATE Eigen3::Eigen)

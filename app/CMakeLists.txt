@@ -5,7 +5,7 @@ add_executable(persuade)
 include(sources.cmake)
 target_link_libraries(persuade PRIVATE persuade::core CLI11::CLI11 nlohmann_json::nlohmann_json
   persuade_warnings persuade_sanitize)
-foreach(module IN ITEMS analysis filter tracker stimulus protocols)
+foreach(module IN ITEMS store analysis filter tracker stimulus protocols)
   if(TARGET persuade_${module})
     target_link_libraries(persuade PRIVATE persuade::${module})
   endif()

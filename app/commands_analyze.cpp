@@ -16,7 +16,7 @@
 #include "persuade/analysis/trial_source.hpp"
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 
 namespace persuade::app {
 namespace {

@@ -1,5 +1,5 @@
 // persuade export bids|csv STORE -o DIR and export trials STORE -o TRIALS.csv:
-// wiring only; the exporters live in core/src/store/ and
+// wiring only; the exporters live in store/src/ and
 // analysis/trial_source.hpp.
 #include <iostream>
 
@@ -7,8 +7,8 @@
 #include "commands.hpp"
 #include "persuade/analysis/trial_source.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/export.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/export.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/protocols/protocol.hpp"
 
 namespace persuade::app {

@@ -4,7 +4,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 
 namespace persuade::app {
 

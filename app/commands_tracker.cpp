@@ -17,7 +17,7 @@
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/display.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/recording_store.hpp"
+#include "persuade/store/recording_store.hpp"
 #include "persuade/core/text.hpp"
 #include "persuade/core/version.hpp"
 #include "persuade/tracker/calibration.hpp"

@@ -1,7 +1,4 @@
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-find_package(SQLite3 REQUIRED)
-find_package(ZLIB REQUIRED)
-find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
 persuade_module(core
@@ -19,16 +16,8 @@ persuade_module(core
     src/text.cpp
     src/vec.cpp
     src/version.cpp
-    src/store/export_bids.cpp
-    src/store/export_common.cpp
-    src/store/export_csv.cpp
-    src/store/fault_vfs.cpp
-    src/store/recording_store.cpp
-    src/store/records.cpp
-    src/store/sqlite.cpp
-    src/store/store_reader.cpp
   PUBLIC_DEPS Threads::Threads
-  PRIVATE_DEPS OpenSSL::Crypto SQLite::SQLite3 ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS OpenSSL::Crypto)
 
 # Shipped run-time data (data/): found in the source tree by a build, in
 # <prefix>/share/persuade once installed (core/include/persuade/core/data_files.hpp).

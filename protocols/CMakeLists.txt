@@ -24,7 +24,7 @@ persuade_module(protocols
     src/viewing.cpp
     src/virtual_study.cpp
   PUBLIC_DEPS persuade::core persuade::filter persuade::analysis
-  PRIVATE_DEPS persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS persuade::store persuade::stimulus persuade::tracker PkgConfig::TOMLPLUSPLUS nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs opencv_saliency)
 # OpenCV (image saliency of the virtual observers) stays out of the public headers.
 target_include_directories(persuade_protocols SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

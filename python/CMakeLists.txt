@@ -10,7 +10,7 @@ pybind11_add_module(persuade_python MODULE
   src/stats.cpp
   src/mesh.cpp)
 target_include_directories(persuade_python PRIVATE src)
-target_link_libraries(persuade_python PRIVATE persuade::core persuade::analysis persuade::filter
+target_link_libraries(persuade_python PRIVATE persuade::store persuade::analysis persuade::filter
   persuade::protocols persuade_warnings)
 target_compile_definitions(persuade_python PRIVATE PERSUADE_VERSION="${PROJECT_VERSION}")
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/persuade)

@@ -9,7 +9,7 @@
 #include "persuade/analysis/trials_table.hpp"
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/text.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 
 namespace persuade::analysis {
 namespace fs = std::filesystem;

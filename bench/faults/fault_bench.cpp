@@ -42,7 +42,7 @@
 #include <vector>
 
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/core/text.hpp"
 #include "persuade/filter/mesh_io.hpp"
 #include "persuade/filter/procedural.hpp"

@@ -32,8 +32,8 @@
 
 #include "persuade/core/clock.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/recording_store.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/recording_store.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/tracker/emulator.hpp"
 #include "persuade/tracker/iscan_tracker.hpp"
 

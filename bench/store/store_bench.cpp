@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "persuade/core/store/recording_store.hpp"
+#include "persuade/store/recording_store.hpp"
 
 namespace {
 namespace fs = std::filesystem;

@@ -9,8 +9,8 @@
 #include <set>
 
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/recording_store.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/recording_store.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/core/version.hpp"
 #include "persuade/protocols/orders.hpp"
 #include "persuade/protocols/stimuli.hpp"
@@ -398,21 +398,14 @@ store::CalibrationRecord calibration_record(const tracker::CalibrationResult& r,
   store::CalibrationRecord c;
   c.session_id = session;
   c.device_time_us = when;
-  c.model = "poly2-centred: terms 1,u,v,uv,u2,v2 with u=(x-cx)/s, v=(y-cy)/s";
-  if (r.fit) {
-    c.coefficients_x.assign(std::begin(r.fit->cx), std::end(r.fit->cx));
-    c.coefficients_y.assign(std::begin(r.fit->cy), std::end(r.fit->cy));
-    c.coefficients_x.push_back(r.fit->centre_x);
-    c.coefficients_y.push_back(r.fit->centre_y);
-    c.coefficients_x.push_back(r.fit->scale);
-    c.coefficients_y.push_back(r.fit->scale);
-  }
+  c.model = "quadratic";
+  if (r.fit) c.map_json = r.fit->to_json();
   for (const auto& d : r.dense) {
     store::CalibrationPoint pt;
     pt.target_x_px = d.target.x_px;
     pt.target_y_px = d.target.y_px;
-    pt.raw_x = d.raw_mean.x_px;
-    pt.raw_y = d.raw_mean.y_px;
+    pt.raw_x = d.raw_mean.x;
+    pt.raw_y = d.raw_mean.y;
     pt.fitted_x_px = d.fitted.x_px;
     pt.fitted_y_px = d.fitted.y_px;
     pt.residual_px = d.residual_px;

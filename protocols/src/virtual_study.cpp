@@ -10,7 +10,7 @@
 
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/core/version.hpp"
 #include "persuade/protocols/orders.hpp"
 #include "persuade/tracker/lockstep.hpp"

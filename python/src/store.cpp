@@ -6,7 +6,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 
 namespace persuade::python {
 namespace {
@@ -90,6 +90,7 @@ py::dict calibration_dict(const store::CalibrationRecord& c) {
   d["session_id"] = c.session_id;
   d["device_time_us"] = c.device_time_us;
   d["model"] = c.model;
+  d["map_json"] = c.map_json;
   d["coefficients_x"] = to_array(c.coefficients_x);
   d["coefficients_y"] = to_array(c.coefficients_y);
   d["mean_residual_px"] = c.mean_residual_px;

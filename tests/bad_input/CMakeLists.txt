@@ -3,7 +3,7 @@
 find_package(SQLite3 REQUIRED)
 persuade_test(bad_input_tests
   SOURCES bad_input_test.cpp
-  LIBS persuade::core persuade::filter SQLite::SQLite3
+  LIBS persuade::store persuade::filter SQLite::SQLite3
   LABELS "bad_input;cli")
 target_compile_definitions(bad_input_tests PRIVATE
   PERSUADE_BAD_INPUT_CATALOGUE="${CMAKE_CURRENT_SOURCE_DIR}/catalogue.tsv")

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "persuade/core/store/recording_store.hpp"
+#include "persuade/store/recording_store.hpp"
 #include "persuade/core/text.hpp"
 #include "persuade/filter/mesh_io.hpp"
 #include "persuade/filter/procedural.hpp"

@@ -6,7 +6,7 @@ persuade_test(demo_chain_tests
 find_package(nlohmann_json REQUIRED)
 persuade_test(demo_cli_tests
   SOURCES demo_cli_test.cpp
-  LIBS persuade::core persuade_test_support persuade_test_browser nlohmann_json::nlohmann_json
+  LIBS persuade::store persuade_test_support persuade_test_browser nlohmann_json::nlohmann_json
   LABELS "demo;slow"
   # Whole 4-subject demos (two in one test): several minutes on a busy
   # 2-core machine; 600 s was seen to be too tight there.

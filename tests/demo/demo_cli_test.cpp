@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "browser_check.hpp"
 #include "test_support.hpp"
 

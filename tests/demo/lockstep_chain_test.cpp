@@ -103,8 +103,8 @@ TEST(LockstepChain, RawCoordinatesAreTrackerSpaceNotScreenPixels) {
     const auto screen = gaze.gaze_at(g.device_time_us);
     const auto expected = eye.tracker_space_of(screen);
     // The words carry tenths of a device unit.
-    EXPECT_NEAR(g.raw_x, expected.x_px, 0.051) << k;
-    EXPECT_NEAR(g.raw_y, expected.y_px, 0.051) << k;
+    EXPECT_NEAR(g.raw_x, expected.x, 0.051) << k;
+    EXPECT_NEAR(g.raw_y, expected.y, 0.051) << k;
     distortion_px += std::hypot(g.raw_x - screen.x_px, g.raw_y - screen.y_px) / 60;
   }
   // The sim: distortion leaves something for the calibration to correct.
@@ -155,8 +155,8 @@ TEST(LockstepChain, ACommandActsOnTheFirstRecordDueAfterItWasSent) {
     for (std::size_t k = 52; k <= 90; ++k) {
       const auto& g = samples[k].gaze;
       const auto want = expected.tracker_space_of(gaze.gaze_at(g.device_time_us));
-      ASSERT_NEAR(g.raw_x, want.x_px, 0.051) << "rep " << rep << " record " << k;
-      ASSERT_NEAR(g.raw_y, want.y_px, 0.051) << "rep " << rep << " record " << k;
+      ASSERT_NEAR(g.raw_x, want.x, 0.051) << "rep " << rep << " record " << k;
+      ASSERT_NEAR(g.raw_y, want.y, 0.051) << "rep " << rep << " record " << k;
     }
   }
 }

@@ -1,4 +1,4 @@
-// Fuzz target: the recording store reader (core/store/store_reader.hpp) on
+// Fuzz target: the recording store reader (store/store_reader.hpp) on
 // a database file image. The bytes are written to a file (in /dev/shm when
 // it exists) and opened the way `persuade store info`, `persuade analyze`,
 // `persuade export` and `persuade run --resume` open a store, then every
@@ -18,7 +18,7 @@
 #include <utility>
 
 #include "fuzz_support.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 
 using namespace persuade;
 using namespace persuade::store;

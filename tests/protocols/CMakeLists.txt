@@ -9,13 +9,13 @@ target_compile_definitions(protocols_tests PRIVATE
 
 persuade_test(protocols_session_tests
   SOURCES session_test.cpp
-  LIBS persuade::protocols persuade::analysis persuade::stimulus persuade::tracker
-    persuade_test_x_display
+  LIBS persuade::protocols persuade::store persuade::analysis persuade::stimulus
+    persuade::tracker persuade_test_x_display
   LABELS "protocols;window")
 
 persuade_test(protocols_realtime_tests
   SOURCES realtime_session_test.cpp
-  LIBS persuade::protocols persuade::stimulus persuade::tracker
+  LIBS persuade::protocols persuade::store persuade::stimulus persuade::tracker
   LABELS "protocols;timing")
 
 persuade_test(protocols_stimuli_tests

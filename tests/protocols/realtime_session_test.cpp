@@ -9,7 +9,7 @@
 #include <algorithm>
 
 #include "persuade/core/clock.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/protocols/session.hpp"
 #include "persuade/tracker/lockstep.hpp"
 #include "small_study.hpp"

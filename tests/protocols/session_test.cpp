@@ -18,8 +18,9 @@
 #include "persuade/analysis/trial_source.hpp"
 #include "persuade/analysis/trials_table.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/protocols/session.hpp"
+#include "persuade/tracker/calibration.hpp"
 #include "persuade/tracker/tracker.hpp"
 #include "persuade/protocols/stimuli.hpp"
 #include "persuade/stimulus/presenter.hpp"
@@ -121,6 +122,20 @@ TEST_F(SessionTest, AFullSessionRecordsThirteenCompleteTrials) {
   EXPECT_TRUE(validations.back().passed);
   EXPECT_EQ(validations.back().points.size(), 16u);
   EXPECT_EQ(reader.integrity_check(), "ok");
+  // The calibration map is stored as its own JSON: read back, it maps each
+  // point's raw mean onto the fitted position the session recorded.
+  const auto calibrations = reader.calibrations(sessions[0].id);
+  ASSERT_FALSE(calibrations.empty());
+  const auto& cal = calibrations.back();
+  EXPECT_EQ(cal.model, "quadratic");
+  EXPECT_TRUE(cal.coefficients_x.empty());
+  const auto map = tracker::QuadraticMap::from_json(cal.map_json, {"store", {}, {}});
+  ASSERT_EQ(cal.points.size(), 13u);
+  for (const auto& p : cal.points) {
+    const ScreenPoint fitted = map.apply(p.raw_x, p.raw_y);
+    EXPECT_NEAR(fitted.x_px, p.fitted_x_px, 1e-9);
+    EXPECT_NEAR(fitted.y_px, p.fitted_y_px, 1e-9);
+  }
 
   // The store as a trials table: every study trial, the gaze beside it,
   // read back by the trials-table reader as the same trials.

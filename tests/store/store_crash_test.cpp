@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "persuade/core/store/recording_store.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/recording_store.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "store_fixture.hpp"
 #include "test_support.hpp"
 

@@ -10,9 +10,9 @@
 
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/fault_injection.hpp"
-#include "persuade/core/store/recording_store.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/fault_injection.hpp"
+#include "persuade/store/recording_store.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "store_fixture.hpp"
 #include "test_support.hpp"
 
@@ -143,7 +143,8 @@ TEST(StoreOpen, VersionOneStoresAreReadAndMigratedOnWrite) {
   sql(path,
       "ALTER TABLE validation_point DROP COLUMN precision_bcea_px2; "
       "ALTER TABLE validation_point DROP COLUMN precision_bcea_deg2; "
-      "ALTER TABLE sample DROP COLUMN confidence; PRAGMA user_version = 1");
+      "ALTER TABLE sample DROP COLUMN confidence; ALTER TABLE calibration DROP COLUMN map_json; "
+      "PRAGMA user_version = 1");
   {
     const auto old = StoreReader(path).validations(session);
     ASSERT_EQ(old.size(), before.size());
@@ -158,8 +159,9 @@ TEST(StoreOpen, VersionOneStoresAreReadAndMigratedOnWrite) {
   EXPECT_EQ(user_version_of(path), 3);
 }
 
-// Schema version 2 (before the samples' confidence): the samples read back
-// with NaN confidence, the same before and after the migration on write.
+// Schema version 2 (before the samples' confidence and the calibration
+// map's JSON): the samples read back with NaN confidence and the calibration
+// without a map, the same before and after the migration on write.
 TEST(StoreOpen, VersionTwoStoresReadSamplesWithoutConfidenceAndMigrate) {
   TempDir dir;
   const auto path = dir / "v2.persuade";
@@ -167,7 +169,10 @@ TEST(StoreOpen, VersionTwoStoresReadSamplesWithoutConfidenceAndMigrate) {
   const auto before = StoreReader(path).raw_samples(session);
   ASSERT_FALSE(before.empty());
   ASSERT_FALSE(std::isnan(before.front().confidence)) << "the fixture records a confidence";
-  sql(path, "ALTER TABLE sample DROP COLUMN confidence; PRAGMA user_version = 2");
+  ASSERT_FALSE(StoreReader(path).calibrations(session).front().map_json.empty());
+  sql(path,
+      "ALTER TABLE sample DROP COLUMN confidence; ALTER TABLE calibration DROP COLUMN map_json; "
+      "PRAGMA user_version = 2");
   const auto check = [&](const std::vector<GazeSample>& got) {
     ASSERT_EQ(got.size(), before.size());
     for (std::size_t i = 0; i < got.size(); ++i) {
@@ -177,9 +182,11 @@ TEST(StoreOpen, VersionTwoStoresReadSamplesWithoutConfidenceAndMigrate) {
     }
   };
   check(StoreReader(path).raw_samples(session));
+  EXPECT_TRUE(StoreReader(path).calibrations(session).front().map_json.empty());
   RecordingStore::open(path).reset();
   EXPECT_EQ(user_version_of(path), 3);
   check(StoreReader(path).raw_samples(session));
+  EXPECT_TRUE(StoreReader(path).calibrations(session).front().map_json.empty());
 }
 
 TEST(StoreOpen, SqliteFileOfAnotherProgramIsRefused) {

@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/export.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/export.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/core/text.hpp"
 #include "store_fixture.hpp"
 #include "test_support.hpp"

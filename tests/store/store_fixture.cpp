@@ -30,6 +30,8 @@ CalibrationRecord make_calibration(std::int64_t session_id, TimeUs t_us) {
   c.session_id = session_id;
   c.device_time_us = t_us;
   c.model = "poly2";
+  // The store keeps the map's JSON as written (it does not parse it).
+  c.map_json = R"({"type":"quadratic","centre":[320.5,240.25],"scale":1e3,"cx":[1,2,3,4,5,6]})";
   c.coefficients_x = {1.5, 2.25, -0.125, 1e-6, 3.0e-9, 0.1};
   c.coefficients_y = {-4.0, 0.5, 2.0, kNaN, 7.0, 1.0 / 3.0};
   for (int i = 0; i < 13; ++i) {

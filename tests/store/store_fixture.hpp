@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include "persuade/core/store/recording_store.hpp"
+#include "persuade/store/recording_store.hpp"
 
 namespace persuade::store::testing {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/recording_store.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/recording_store.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "store_fixture.hpp"
 #include "test_support.hpp"
 
@@ -86,6 +86,7 @@ TEST_F(StoreRoundTrip, CalibrationPointsFitAndResidualsRoundTrip) {
   const CalibrationRecord& c = calibrations[0];
   EXPECT_EQ(c.device_time_us, expected.device_time_us);
   EXPECT_EQ(c.model, "poly2");
+  EXPECT_EQ(c.map_json, expected.map_json);
   ASSERT_EQ(c.coefficients_x.size(), expected.coefficients_x.size());
   for (std::size_t i = 0; i < c.coefficients_x.size(); ++i) {
     expect_same(expected.coefficients_x[i], c.coefficients_x[i], "coefficients_x");

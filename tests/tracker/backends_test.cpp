@@ -46,7 +46,7 @@ TEST(TrackerUri, UnknownParameterAndBadValuesAreNamed) {
       "19200, 38400, 57600, 115200, 230400, 460800, 500000, 921600, 1000000, 2000000)");
   EXPECT_EQ(error_of("iscan:/dev/ttyUSB0?words=x,y,gaze"),
             "tracker URI 'iscan:/dev/ttyUSB0?words=x,y,gaze': words: unknown word meaning 'gaze' "
-            "(expected x, y, pupil, seq or other)");
+            "(expected x, y, pupil, seq, confidence or other)");
   EXPECT_EQ(error_of("sim:?noise_px=-1"),
             "tracker URI 'sim:?noise_px=-1': noise_px: must not be negative");
   EXPECT_EQ(

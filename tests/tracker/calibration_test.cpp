@@ -38,16 +38,17 @@ CalibrationResult calibrate(SimRig& rig, CalibrationConfig config = {},
 }
 
 TEST(QuadraticMap, FitRecoversAnExactSecondOrderMapping) {
-  std::vector<ScreenPoint> raw, screen;
+  std::vector<TrackerPoint> raw;
+  std::vector<ScreenPoint> screen;
   for (const auto& p : dense_thirteen_points(1280, 1024)) {
     raw.push_back({p.x_px * 0.4 + 17, p.y_px * 0.5 - 3});
-    const double u = raw.back().x_px, v = raw.back().y_px;
+    const double u = raw.back().x, v = raw.back().y;
     screen.push_back({3 + 2.5 * u - 0.1 * v + 1e-3 * u * v + 2e-4 * u * u,
                       -7 + 0.05 * u + 2 * v - 5e-4 * v * v});
   }
   const QuadraticMap m = fit_quadratic_map(raw, screen);
   for (std::size_t i = 0; i < raw.size(); ++i) {
-    const ScreenPoint p = m.apply(raw[i].x_px, raw[i].y_px);
+    const ScreenPoint p = m.apply(raw[i].x, raw[i].y);
     EXPECT_NEAR(p.x_px, screen[i].x_px, 1e-8);
     EXPECT_NEAR(p.y_px, screen[i].y_px, 1e-8);
   }
@@ -68,7 +69,8 @@ TEST(QuadraticMap, FromJsonNamesTheBadField) {
 }
 
 TEST(QuadraticMap, DegeneratePointsAreRefused) {
-  std::vector<ScreenPoint> raw(13, ScreenPoint{5, 5}), screen = dense_thirteen_points(1280, 1024);
+  const std::vector<TrackerPoint> raw(13, TrackerPoint{5, 5});
+  const std::vector<ScreenPoint> screen = dense_thirteen_points(1280, 1024);
   EXPECT_THROW(fit_quadratic_map(raw, screen), RunError);
 }
 
@@ -76,16 +78,17 @@ TEST(SimEye, DistortionLiesOutsideTheQuadraticFitsClass) {
   // Fitting the noise-free tracker output at the 13 points and checking a
   // dense grid: a quadratic cannot be exact, but is far better than none.
   VirtualEye eye(1280, 1024, EyeDistortion{}, 0, 0, 1);
-  std::vector<ScreenPoint> raw, screen = dense_thirteen_points(1280, 1024);
+  std::vector<TrackerPoint> raw;
+  const std::vector<ScreenPoint> screen = dense_thirteen_points(1280, 1024);
   for (const auto& p : screen) raw.push_back(eye.tracker_space_of(p));
   const QuadraticMap m = fit_quadratic_map(raw, screen);
   double max_fit = 0, max_raw = 0;
   for (double x = 128; x <= 1152; x += 64) {
     for (double y = 102; y <= 922; y += 64) {
-      const ScreenPoint r = eye.tracker_space_of({x, y});
-      const ScreenPoint f = m.apply(r.x_px, r.y_px);
+      const TrackerPoint r = eye.tracker_space_of({x, y});
+      const ScreenPoint f = m.apply(r.x, r.y);
       max_fit = std::max(max_fit, std::hypot(f.x_px - x, f.y_px - y));
-      max_raw = std::max(max_raw, std::hypot(r.x_px - x, r.y_px - y));
+      max_raw = std::max(max_raw, std::hypot(r.x - x, r.y - y));
     }
   }
   EXPECT_GT(max_fit, 0.5);          // never exact

@@ -101,7 +101,7 @@ QuadraticMap QuadraticMap::from_json(std::string_view text, const SourceLocation
   return m;
 }
 
-QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw,
+QuadraticMap fit_quadratic_map(std::span<const TrackerPoint> raw,
                                std::span<const ScreenPoint> screen) {
   const auto n = static_cast<Eigen::Index>(raw.size());
   if (raw.size() != screen.size() || n < 6) {
@@ -110,21 +110,21 @@ QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw,
   QuadraticMap m;
   double sx = 0, sy = 0;
   for (const auto& p : raw) {
-    sx += p.x_px;
-    sy += p.y_px;
+    sx += p.x;
+    sy += p.y;
   }
   m.centre_x = sx / static_cast<double>(n);
   m.centre_y = sy / static_cast<double>(n);
   double spread = 0;
   for (const auto& p : raw)
-    spread = std::max({spread, std::fabs(p.x_px - m.centre_x), std::fabs(p.y_px - m.centre_y)});
+    spread = std::max({spread, std::fabs(p.x - m.centre_x), std::fabs(p.y - m.centre_y)});
   m.scale = spread > 0 ? spread : 1.0;
   Eigen::MatrixXd a(n, 6);
   Eigen::VectorXd bx(n), by(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     double t[6];
     const auto& p = raw[static_cast<std::size_t>(i)];
-    terms((p.x_px - m.centre_x) / m.scale, (p.y_px - m.centre_y) / m.scale, t);
+    terms((p.x - m.centre_x) / m.scale, (p.y - m.centre_y) / m.scale, t);
     for (int k = 0; k < 6; ++k) a(i, k) = t[k];
     bx(i) = screen[static_cast<std::size_t>(i)].x_px;
     by(i) = screen[static_cast<std::size_t>(i)].y_px;
@@ -444,12 +444,12 @@ void CalibrationSession::finish_dense_point(const Window& w) {
       ++r.samples_rejected;
       continue;
     }
-    r.raw_mean.x_px += xs[i];
-    r.raw_mean.y_px += ys[i];
+    r.raw_mean.x += xs[i];
+    r.raw_mean.y += ys[i];
     ++r.samples_used;
   }
-  r.raw_mean.x_px /= r.samples_used;
-  r.raw_mean.y_px /= r.samples_used;
+  r.raw_mean.x /= r.samples_used;
+  r.raw_mean.y /= r.samples_used;
   result_.dense.push_back(r);
   dense_raw_.push_back(r.raw_mean);
   status_.points_done = static_cast<int>(result_.dense.size());
@@ -471,7 +471,7 @@ void CalibrationSession::fit_and_start_validation() {
   double sum = 0;
   result_.max_residual_px = result_.max_residual_deg = 0;
   for (auto& r : result_.dense) {
-    r.fitted = result_.fit->apply(r.raw_mean.x_px, r.raw_mean.y_px);
+    r.fitted = result_.fit->apply(r.raw_mean.x, r.raw_mean.y);
     r.residual_px = std::hypot(r.fitted.x_px - r.target.x_px, r.fitted.y_px - r.target.y_px);
     r.residual_deg =
         d.angle_between_deg(r.fitted.x_px, r.fitted.y_px, r.target.x_px, r.target.y_px);
@@ -629,7 +629,7 @@ std::string CalibrationResult::to_json(const DisplayGeometry& display) const {
   for (const auto& r : dense) {
     dense_points.push_back({{"index", r.index},
                             {"target_px", {r.target.x_px, r.target.y_px}},
-                            {"raw_mean", {r.raw_mean.x_px, r.raw_mean.y_px}},
+                            {"raw_mean", {r.raw_mean.x, r.raw_mean.y}},
                             {"fitted_px", {r.fitted.x_px, r.fitted.y_px}},
                             {"residual_px", r.residual_px},
                             {"residual_deg", r.residual_deg},

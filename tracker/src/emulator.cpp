@@ -352,8 +352,8 @@ EmulatorSummary Emulator::run() {
     const ScreenPoint gaze = m.gaze->gaze_at(stream_time);
     const auto reading = m.eye.sample(gaze);
     if (reading) {
-      words[0] = encode_iscan_word(reading->x_px, false);
-      if (c.word_count > 1) words[1] = encode_iscan_word(reading->y_px, false);
+      words[0] = encode_iscan_word(reading->x, false);
+      if (c.word_count > 1) words[1] = encode_iscan_word(reading->y, false);
     }
     if (c.word_count > 2) words[2] = encode_iscan_word(40.0, false);
     if (c.sequence_word >= 0)

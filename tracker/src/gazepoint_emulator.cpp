@@ -260,13 +260,13 @@ struct GazepointEmulator::Impl {
       const std::string n = std::to_string(i + 1);
       const ScreenPoint c = cal_points[i];
       const bool ok = std::isfinite(cal_captured[i].x_px) && std::isfinite(cal_captured[i].y_px);
-      const ScreenPoint est = ok ? eye->tracker_space_of(cal_captured[i]) : ScreenPoint{0, 0};
-      const std::string ex = f5(est.x_px / w), ey = f5(est.y_px / h), v = ok ? "1" : "0";
+      const TrackerPoint est = ok ? eye->tracker_space_of(cal_captured[i]) : TrackerPoint{0, 0};
+      const std::string ex = f5(est.x / w), ey = f5(est.y / h), v = ok ? "1" : "0";
       rec += " CALX" + n + "=\"" + f5(c.x_px) + "\" CALY" + n + "=\"" + f5(c.y_px) + "\" LX" + n +
              "=\"" + ex + "\" LY" + n + "=\"" + ey + "\" LV" + n + "=\"" + v + "\" RX" + n +
              "=\"" + ex + "\" RY" + n + "=\"" + ey + "\" RV" + n + "=\"" + v + "\"";
       if (ok) {
-        sum += std::hypot(est.x_px - c.x_px * w, est.y_px - c.y_px * h);
+        sum += std::hypot(est.x - c.x_px * w, est.y - c.y_px * h);
         ++valid;
       }
     }
@@ -284,8 +284,8 @@ struct GazepointEmulator::Impl {
     std::string rec = "<REC";
     if (enabled.count("ENABLE_SEND_COUNTER")) rec += " CNT=\"" + std::to_string(index) + "\"";
     if (enabled.count("ENABLE_SEND_TIME")) rec += " TIME=\"" + f5(time_s) + "\"";
-    const double x = reading ? reading->x_px / config.width_px : 0;
-    const double y = reading ? reading->y_px / config.height_px : 0;
+    const double x = reading ? reading->x / config.width_px : 0;
+    const double y = reading ? reading->y / config.height_px : 0;
     if (enabled.count("ENABLE_SEND_POG_FIX")) {
       if (reading && !(std::hypot(x - fixation_at.x_px, y - fixation_at.y_px) < 0.02)) {
         fixation_at = {x, y};

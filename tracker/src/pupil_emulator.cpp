@@ -221,8 +221,8 @@ struct PupilEmulator::Impl {
     g.counter = index;
     g.timestamp = pupil_time(clock_us);
     if (reading) {
-      g.x = reading->x_px / config.width_px;
-      g.y = 1.0 - reading->y_px / config.height_px;  // surface origin: bottom-left
+      g.x = reading->x / config.width_px;
+      g.y = 1.0 - reading->y / config.height_px;  // surface origin: bottom-left
       g.confidence = confidence(rng);
     } else {  // a blink: the detector's confidence collapses
       g.x = 0.5;

@@ -137,7 +137,7 @@ VirtualEye::VirtualEye(int width_px, int height_px, EyeDistortion distortion, do
   b_[0] = hh - o * (b_[1] + b_[2]);
 }
 
-ScreenPoint VirtualEye::camera_of(ScreenPoint gaze) const {
+TrackerPoint VirtualEye::camera_of(ScreenPoint gaze) const {
   const double u = (gaze.x_px - width_px_ / 2.0) / (width_px_ / 2.0);
   const double v = (gaze.y_px - height_px_ / 2.0) / (height_px_ / 2.0);
   const double r2 = u * u + v * v;
@@ -151,15 +151,15 @@ ScreenPoint VirtualEye::camera_of(ScreenPoint gaze) const {
           distortion_.camera_offset + distortion_.camera_scale * (s * du + c * dv)};
 }
 
-ScreenPoint VirtualEye::apply_affine(ScreenPoint cam) const {
-  return {a_[0] + a_[1] * cam.x_px + a_[2] * cam.y_px, b_[0] + b_[1] * cam.x_px + b_[2] * cam.y_px};
+TrackerPoint VirtualEye::apply_affine(TrackerPoint cam) const {
+  return {a_[0] + a_[1] * cam.x + a_[2] * cam.y, b_[0] + b_[1] * cam.x + b_[2] * cam.y};
 }
 
-ScreenPoint VirtualEye::tracker_space_of(ScreenPoint gaze) const {
+TrackerPoint VirtualEye::tracker_space_of(ScreenPoint gaze) const {
   return apply_affine(camera_of(gaze));
 }
 
-std::optional<ScreenPoint> VirtualEye::sample(ScreenPoint gaze) {
+std::optional<TrackerPoint> VirtualEye::sample(ScreenPoint gaze) {
   // NaN gaze: the eye is closed (a blink); the tracker loses the pupil.
   if (!std::isfinite(gaze.x_px) || !std::isfinite(gaze.y_px)) return std::nullopt;
   if (loss_probability_ > 0 && uniform_(rng_) < loss_probability_) return std::nullopt;
@@ -186,15 +186,15 @@ void VirtualEye::command(std::uint8_t byte, ScreenPoint gaze) {
   if (byte == commands_.accept_point && selected_ >= 0 && std::isfinite(gaze.x_px) &&
       std::isfinite(gaze.y_px)) {
     // The tracker averages a short burst of camera samples.
-    ScreenPoint sum{};
+    TrackerPoint sum{};
     const int n = 10;
     for (int i = 0; i < n; ++i) {
       ScreenPoint g = gaze;
       g.x_px += noise_px_ * normal_(rng_);
       g.y_px += noise_px_ * normal_(rng_);
-      const ScreenPoint cam = camera_of(g);
-      sum.x_px += cam.x_px / n;
-      sum.y_px += cam.y_px / n;
+      const TrackerPoint cam = camera_of(g);
+      sum.x += cam.x / n;
+      sum.y += cam.y / n;
     }
     captured_[static_cast<std::size_t>(selected_)] = sum;
     if (std::all_of(captured_.begin(), captured_.end(),
@@ -211,7 +211,7 @@ void VirtualEye::fit_affine() {
   // (3x3 normal equations solved by Cramer's rule; 5 well-spread points).
   double m[3][3]{}, rx[3]{}, ry[3]{};
   for (std::size_t i = 0; i < five_points_.size(); ++i) {
-    const double row[3] = {1.0, captured_[i]->x_px, captured_[i]->y_px};
+    const double row[3] = {1.0, captured_[i]->x, captured_[i]->y};
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) m[r][c] += row[r] * row[c];
       rx[r] += row[r] * five_points_[i].x_px;
@@ -292,8 +292,8 @@ std::size_t SimTracker::pull(std::span<TrackerSample> out) {
     const auto reading = eye_.sample(gaze_->gaze_at(device_us));
     if (reading) {
       // Quantise through the record words exactly as the device would.
-      if (wx >= 0) s.words[wx] = encode_iscan_word(reading->x_px, config_.format.is_signed(wx));
-      if (wy >= 0) s.words[wy] = encode_iscan_word(reading->y_px, config_.format.is_signed(wy));
+      if (wx >= 0) s.words[wx] = encode_iscan_word(reading->x, config_.format.is_signed(wx));
+      if (wy >= 0) s.words[wy] = encode_iscan_word(reading->y, config_.format.is_signed(wy));
       if (wp >= 0) s.words[wp] = encode_iscan_word(config_.pupil, config_.format.is_signed(wp));
     }
     if (ws >= 0) s.words[ws] = static_cast<std::uint16_t>(next_index_ % 16384);

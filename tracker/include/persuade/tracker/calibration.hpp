@@ -62,7 +62,7 @@ struct QuadraticMap {
 
 /// Least-squares fit of screen = map(raw) over point pairs (at least 6 points
 /// in general position). Throws RunError when the points are degenerate.
-QuadraticMap fit_quadratic_map(std::span<const ScreenPoint> raw,
+QuadraticMap fit_quadratic_map(std::span<const TrackerPoint> raw,
                                std::span<const ScreenPoint> screen);
 
 /// Fills sample.gaze.x_px/y_px from raw coordinates (NaN for lost samples)
@@ -134,7 +134,7 @@ struct CalibrationStatus {
 struct DensePointResult {
   int index = 0;
   ScreenPoint target;
-  ScreenPoint raw_mean;  ///< tracker units, after outlier rejection
+  TrackerPoint raw_mean;  ///< after outlier rejection
   int samples_used = 0;
   int samples_rejected = 0;  ///< outliers
   int samples_unusable = 0;  ///< track loss
@@ -233,7 +233,7 @@ class CalibrationSession {
   TimeUs onset_us_ = 0;
   TimeUs click_us_ = 0;
   int retries_ = 0;
-  std::vector<ScreenPoint> dense_raw_;
+  std::vector<TrackerPoint> dense_raw_;
   std::vector<int> validation_queue_;
   bool first_validation_pass_ = true;
 };

@@ -108,12 +108,12 @@ class VirtualEye {
              std::vector<ScreenPoint> five_points = {});
 
   /// Noise-free camera coordinates of the eye looking at `gaze`.
-  ScreenPoint camera_of(ScreenPoint gaze) const;
+  TrackerPoint camera_of(ScreenPoint gaze) const;
   /// Noise-free tracker (ISCAN-space) output for `gaze`.
-  ScreenPoint tracker_space_of(ScreenPoint gaze) const;
+  TrackerPoint tracker_space_of(ScreenPoint gaze) const;
   /// One sample: tracker output with Gaussian eye noise (noise_px SD per
   /// axis, applied on the screen side), or nullopt for a lost track.
-  std::optional<ScreenPoint> sample(ScreenPoint gaze);
+  std::optional<TrackerPoint> sample(ScreenPoint gaze);
 
   /// Command bytes of the tracker's 5-point calibration (IscanCommands):
   /// enter calibration, select point i, accept point (captures the camera
@@ -125,7 +125,7 @@ class VirtualEye {
   const std::vector<ScreenPoint>& five_points() const { return five_points_; }
 
  private:
-  ScreenPoint apply_affine(ScreenPoint camera) const;
+  TrackerPoint apply_affine(TrackerPoint camera) const;
   void fit_affine();
 
   int width_px_, height_px_;
@@ -141,7 +141,7 @@ class VirtualEye {
   double a_[3]{}, b_[3]{};
   bool calibrating_ = false;
   int selected_ = -1;
-  std::vector<std::optional<ScreenPoint>> captured_;
+  std::vector<std::optional<TrackerPoint>> captured_;
   int calibrations_ = 0;
 };
 

@@ -5,8 +5,8 @@
 #include <set>
 
 #include "export_common.hpp"
-#include "persuade/core/store/export.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/export.hpp"
+#include "persuade/store/store_reader.hpp"
 
 namespace persuade::store {
 namespace fs = std::filesystem;
@@ -194,7 +194,7 @@ ExportSummary export_csv(const fs::path& store_path, const fs::path& out_dir, Pr
       open("calibration.csv",
            "subject,session_id,calibration_id,device_time_us,model,point_index,target_x_px,"
            "target_y_px,raw_x,raw_y,fitted_x_px,fitted_y_px,residual_px,samples_used,"
-           "mean_residual_px,max_residual_px,coefficients_x,coefficients_y\n");
+           "mean_residual_px,max_residual_px,coefficients_x,coefficients_y,map_json\n");
   auto validation =
       open("validation.csv",
            "subject,session_id,validation_id,calibration_id,device_time_us,threshold_px,"
@@ -266,6 +266,7 @@ ExportSummary export_csv(const fs::path& store_path, const fs::path& out_dir, Pr
             .num(c.max_residual_px)
             .text(joined(c.coefficients_x))
             .text(joined(c.coefficients_y))
+            .text(c.map_json)
             .end();
       }
     }

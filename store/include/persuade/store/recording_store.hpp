@@ -29,7 +29,7 @@
 #include <span>
 #include <string>
 
-#include "persuade/core/store/records.hpp"
+#include "persuade/store/records.hpp"
 
 namespace persuade::store {
 

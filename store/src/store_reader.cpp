@@ -1,4 +1,4 @@
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/store_reader.hpp"
 
 #include <cstring>
 #include <fstream>
@@ -367,10 +367,13 @@ std::vector<MessageRecord> StoreReader::messages(std::int64_t session_id,
 
 std::vector<CalibrationRecord> StoreReader::calibrations(std::int64_t session_id) const {
   return impl_->guarded([&] {
-    Statement s(impl_->db,
-                "SELECT id, session_id, device_time_us, model, coefficients_x, coefficients_y, "
-                "mean_residual_px, max_residual_px FROM calibration WHERE session_id = ? ORDER BY "
-                "id");
+    // Stores older than version 3 have no map_json column: it reads as NULL.
+    const std::string sql =
+        std::string("SELECT id, session_id, device_time_us, model, coefficients_x, "
+                    "coefficients_y, mean_residual_px, max_residual_px, ") +
+        (impl_->schema_version >= 3 ? "map_json" : "NULL") +
+        " FROM calibration WHERE session_id = ? ORDER BY id";
+    Statement s(impl_->db, sql.c_str());
     s.bind(1, session_id);
     std::vector<CalibrationRecord> out;
     while (s.step()) {
@@ -383,6 +386,7 @@ std::vector<CalibrationRecord> StoreReader::calibrations(std::int64_t session_id
       c.coefficients_y = detail::decode_doubles(s.column_text(5));
       c.mean_residual_px = s.column_double(6);
       c.max_residual_px = s.column_double(7);
+      if (!s.column_is_null(8)) c.map_json = s.column_text(8);
       out.push_back(std::move(c));
     }
     Statement p(impl_->db,

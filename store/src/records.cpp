@@ -1,4 +1,4 @@
-#include "persuade/core/store/records.hpp"
+#include "persuade/store/records.hpp"
 
 #include "persuade/core/error.hpp"
 

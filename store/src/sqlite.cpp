@@ -186,7 +186,8 @@ CREATE TABLE calibration(
   coefficients_x TEXT NOT NULL,
   coefficients_y TEXT NOT NULL,
   mean_residual_px REAL,
-  max_residual_px REAL);
+  max_residual_px REAL,
+  map_json TEXT);
 CREATE TABLE calibration_point(
   calibration_id INTEGER NOT NULL REFERENCES calibration(id),
   point_index INTEGER NOT NULL,
@@ -316,7 +317,8 @@ std::string run_check(const Database& db, Integrity check) {
 }
 
 // Version 2 added the BCEA of each validation point, version 3 the
-// tracker's confidence of each sample (NULL in older rows). One transaction
+// tracker's confidence of each sample and the calibration map's own JSON
+// (NULL in older rows). One transaction
 // takes a store from its version to the current one.
 void migrate_to_current(Database& db, std::int64_t from_version) {
   db.exec("BEGIN IMMEDIATE");
@@ -324,7 +326,10 @@ void migrate_to_current(Database& db, std::int64_t from_version) {
     db.exec("ALTER TABLE validation_point ADD COLUMN precision_bcea_px2 REAL");
     db.exec("ALTER TABLE validation_point ADD COLUMN precision_bcea_deg2 REAL");
   }
-  if (from_version < 3) db.exec("ALTER TABLE sample ADD COLUMN confidence REAL");
+  if (from_version < 3) {
+    db.exec("ALTER TABLE sample ADD COLUMN confidence REAL");
+    db.exec("ALTER TABLE calibration ADD COLUMN map_json TEXT");
+  }
   db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
   db.exec("COMMIT");
 }

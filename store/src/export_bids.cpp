@@ -9,8 +9,8 @@
 #include "export_common.hpp"
 #include "persuade/core/atomic_output.hpp"
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/export.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/export.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "sqlite.hpp"
 
 namespace persuade::store {

@@ -82,9 +82,16 @@ struct CalibrationPoint {
 struct CalibrationRecord {
   std::int64_t id = 0;  ///< assigned by add_calibration()
   std::int64_t session_id = 0;
-  TimeUs device_time_us = 0;           ///< when the fit was accepted
-  std::string model;                   ///< e.g. "poly2": meaning of the coefficients
-  std::vector<double> coefficients_x;  ///< screen x = f(raw); order given by `model`
+  TimeUs device_time_us = 0;  ///< when the fit was accepted
+  /// The fitted map as its own JSON (tracker::QuadraticMap::to_json:
+  /// {"type":"quadratic",...}, what `tracker record --calibration` reads);
+  /// empty when no map was fitted and in rows written before version 3.
+  std::string map_json;
+  /// The map's kind ("quadratic"). Rows written before version 3 name a
+  /// coefficient layout here and carry the coefficients below instead of
+  /// map_json; newer rows leave the coefficients empty.
+  std::string model;
+  std::vector<double> coefficients_x;
   std::vector<double> coefficients_y;
   std::vector<CalibrationPoint> points;
   double mean_residual_px = kNaN;

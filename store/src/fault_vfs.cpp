@@ -6,7 +6,7 @@
 #include <atomic>
 #include <mutex>
 
-#include "persuade/core/store/fault_injection.hpp"
+#include "persuade/store/fault_injection.hpp"
 
 namespace persuade::store::fault {
 namespace {

@@ -1,4 +1,4 @@
-#include "persuade/core/store/recording_store.hpp"
+#include "persuade/store/recording_store.hpp"
 
 #include <unistd.h>
 
@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "persuade/core/error.hpp"
-#include "persuade/core/store/fault_injection.hpp"
-#include "persuade/core/store/store_reader.hpp"
+#include "persuade/store/fault_injection.hpp"
+#include "persuade/store/store_reader.hpp"
 #include "persuade/core/text.hpp"
 #include "persuade/core/version.hpp"
 #include "sqlite.hpp"
@@ -560,9 +560,15 @@ std::int64_t RecordingStore::add_calibration(const CalibrationRecord& c) {
     require_session(db, c.session_id);
     Statement s(db,
                 "INSERT INTO calibration(session_id, device_time_us, model, coefficients_x, "
-                "coefficients_y, mean_residual_px, max_residual_px) VALUES (?, ?, ?, ?, ?, ?, ?)");
+                "coefficients_y, mean_residual_px, max_residual_px, map_json) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
     s.bind_all(c.session_id, c.device_time_us, c.model, detail::encode_doubles(c.coefficients_x),
                detail::encode_doubles(c.coefficients_y), c.mean_residual_px, c.max_residual_px);
+    if (c.map_json.empty()) {
+      s.bind_null(8);
+    } else {
+      s.bind(8, std::string_view(c.map_json));
+    }
     s.run();
     id = db.last_insert_id();
     Statement p(db,

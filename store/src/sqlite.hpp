@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "persuade/core/store/records.hpp"
+#include "persuade/store/records.hpp"
 
 namespace persuade::store::detail {
 

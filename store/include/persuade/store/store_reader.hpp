@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "persuade/core/gaze.hpp"
-#include "persuade/core/store/records.hpp"
+#include "persuade/store/records.hpp"
 
 namespace persuade::store {
 
