@@ -9,6 +9,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "persuade/core/error.hpp"
+#include "persuade/protocols/observer.hpp"
 #include "persuade/protocols/protocol.hpp"
 #include "persuade/protocols/session.hpp"
 #include "persuade/stimulus/presenter.hpp"
@@ -183,8 +184,7 @@ void register_run_command(CLI::App& root) {
     std::unique_ptr<protocols::VirtualSubject> subject;
     std::unique_ptr<tracker::Tracker> emulated;
     if (opts->virtual_subject) {
-      subject = protocols::make_steered_subject(protocol.display.width_px,
-                                                protocol.display.height_px, opts->virtual_seed);
+      subject = protocols::make_rehearsal_observer(protocol.display, opts->virtual_seed);
       s.virtual_subject = subject.get();
       const std::string uri = s.tracker_uri.empty() ? protocol.tracker_uri : s.tracker_uri;
       Clock& clock = opts->fast ? static_cast<Clock&>(lockstep_clock) : steady_clock;

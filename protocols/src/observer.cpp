@@ -115,6 +115,17 @@ void apply_fitted_viewing(ObserverParams& p) {
 
 }  // namespace
 
+std::unique_ptr<VirtualObserver> make_rehearsal_observer(const DisplayGeometry& display,
+                                                         std::uint64_t seed) {
+  ObserverParams p;
+  p.seed = seed;
+  p.blink_rate_per_min = 0;
+  p.drift_deg_s = 0;
+  p.calibration_drift_deg_per_min = 0;
+  p.target_error_deg = 0.1;
+  return std::make_unique<VirtualObserver>(p, display);
+}
+
 std::vector<ObserverParams> observer_population(int count, std::uint64_t seed) {
   if (count < 0) throw InputError("observer population: count must be >= 0");
   std::vector<ObserverParams> out;

@@ -27,54 +27,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // ---------------------------------------------------------------------------
-// A virtual subject steering the sim: eye.
-
-class SteeredSubject final : public VirtualSubject {
- public:
-  SteeredSubject(int width, int height, std::uint64_t seed, double click_after_ms)
-      : width_(width),
-        height_(height),
-        eye_(std::make_shared<tracker::SteerableGaze>(
-            tracker::ScreenPoint{width / 2.0, height / 2.0})),
-        rng_(seed),
-        click_after_us_(static_cast<TimeUs>(click_after_ms * 1000)) {}
-
-  std::shared_ptr<tracker::GazeSource> gaze() override { return eye_; }
-  void on_target(ScreenPoint p, TimeUs t) override { look(p, t, true); }
-  void on_fixation_cross(ScreenPoint p, TimeUs t) override { look(p, t, true); }
-  void on_stimulus(const fs::path&, const ScreenRect&, TimeUs t) override {
-    // Wander: a dozen fixations over the central 60 % of the screen.
-    std::uniform_real_distribution<double> ux(0.2 * width_, 0.8 * width_);
-    std::uniform_real_distribution<double> uy(0.2 * height_, 0.8 * height_);
-    TimeUs at = t;
-    for (int i = 0; i < 12; ++i) {
-      at += 350'000 + static_cast<TimeUs>(rng_() % 300'000);
-      eye_->look_at({ux(rng_), uy(rng_)}, at);
-    }
-    armed_ = false;
-  }
-  void on_blank(TimeUs) override { armed_ = false; }
-  bool clicks_at(TimeUs t) override {
-    if (!armed_ || t < click_at_) return false;
-    armed_ = false;
-    return true;
-  }
-
- private:
-  void look(ScreenPoint p, TimeUs t, bool click) {
-    eye_->look_at({p.x_px, p.y_px}, t);
-    armed_ = click;
-    click_at_ = t + click_after_us_;
-  }
-  double width_, height_;
-  std::shared_ptr<tracker::SteerableGaze> eye_;
-  std::mt19937_64 rng_;
-  TimeUs click_after_us_;
-  bool armed_ = false;
-  TimeUs click_at_ = 0;
-};
-
-// ---------------------------------------------------------------------------
 
 struct StoppedBySubject {};  // Escape / window closed / test abort
 
@@ -664,11 +616,6 @@ SessionOutcome Runner::run() {
 }
 
 }  // namespace
-
-std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px,
-                                                     std::uint64_t seed, double click_after_ms) {
-  return std::make_unique<SteeredSubject>(width_px, height_px, seed, click_after_ms);
-}
 
 std::string_view to_string(SessionPhase phase) {
   switch (phase) {

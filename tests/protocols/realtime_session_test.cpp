@@ -10,6 +10,7 @@
 
 #include "persuade/core/clock.hpp"
 #include "persuade/store/store_reader.hpp"
+#include "persuade/protocols/observer.hpp"
 #include "persuade/protocols/session.hpp"
 #include "persuade/tracker/lockstep.hpp"
 #include "small_study.hpp"
@@ -35,7 +36,7 @@ class RealTimeSessionTest : public ::testing::Test {
 
 TEST_F(RealTimeSessionTest, EveryEventIsStampedOnTheSamplesDeviceTime) {
   SteadyClock clock;
-  auto subject = make_steered_subject(640, 512, 7);
+  auto subject = make_rehearsal_observer(protocol_.display, 7);
   tracker::EmulatedIscanConfig ec;
   ec.width_px = 640;
   ec.height_px = 512;

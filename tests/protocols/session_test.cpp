@@ -19,6 +19,7 @@
 #include "persuade/analysis/trials_table.hpp"
 #include "persuade/core/error.hpp"
 #include "persuade/store/store_reader.hpp"
+#include "persuade/protocols/observer.hpp"
 #include "persuade/protocols/session.hpp"
 #include "persuade/tracker/calibration.hpp"
 #include "persuade/tracker/tracker.hpp"
@@ -63,7 +64,7 @@ class SessionTest : public ::testing::Test {
           << "no X display and Xvfb could not be started";
     }
     ManualClock clock(1'000'000);
-    auto virtual_subject = make_steered_subject(640, 512, 7);
+    auto virtual_subject = make_rehearsal_observer(protocol_.display, 7);
     SessionOptions o;
     o.subject = subject;
     o.resume = resume;
@@ -268,7 +269,7 @@ TEST_F(SessionTest, SigkillDuringTrialSixThenResumeLosesNoEarlierSample) {
 TEST_F(SessionTest, ATrackerThatSendsNothingStopsTheSessionWithAMessage) {
   ManualClock clock(1'000'000);
   SilentTracker silent;
-  auto subject = make_steered_subject(640, 512, 7);
+  auto subject = make_rehearsal_observer(protocol_.display, 7);
   SessionOptions o;
   o.subject = "R02";
   o.fullscreen = false;

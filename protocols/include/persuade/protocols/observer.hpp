@@ -204,4 +204,12 @@ class VirtualObserver final : public VirtualSubject {
   std::shared_ptr<Impl> impl_;
 };
 
+/// The virtual subject of a rehearsal (`persuade run --virtual-subject`) and
+/// of the session tests: a VirtualObserver with the default (typical adult)
+/// parameters and `seed`, but no blinks, no drift and 0.1° target landing
+/// error, so it passes the paper's validation every time. The demo's
+/// subjects are drawn from observer_population() instead.
+std::unique_ptr<VirtualObserver> make_rehearsal_observer(const DisplayGeometry& display,
+                                                         std::uint64_t seed);
+
 }  // namespace persuade::protocols

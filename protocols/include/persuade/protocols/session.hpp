@@ -89,13 +89,6 @@ class VirtualSubject {
   virtual bool clicks_at(TimeUs device_time_us) = 0;
 };
 
-/// A virtual subject that looks at each target and the cross after a
-/// saccade latency, wanders over the stimulus, and clicks a fixed time after
-/// each screen appears.
-std::unique_ptr<VirtualSubject> make_steered_subject(int width_px, int height_px,
-                                                     std::uint64_t seed,
-                                                     double click_after_ms = 900);
-
 struct SessionOptions {
   std::string subject;            ///< pseudonymous code
   std::string tracker_uri;        ///< empty: the protocol's [study].tracker
