@@ -40,8 +40,7 @@ Mesh MeshBuilder::finish(const std::string& source) {
         fail(source, line,
              (line ? std::string("vertex index ")
                    : "face " + std::to_string(f) + " has vertex index ") +
-                 quoted_index + " out of range (the file has " + std::to_string(nv) +
-                 " vertices)");
+                 quoted_index + " out of range (the file has " + std::to_string(nv) + " vertices)");
       }
     }
   }

@@ -28,8 +28,8 @@ MeshFormat mesh_format_from_path(const std::filesystem::path& path) {
   if (extension == ".off") return MeshFormat::off;
   if (extension == ".stl") return MeshFormat::stl;
   detail::fail(path.string(), std::nullopt,
-       "unknown mesh format '" + path.extension().string() +
-           "' (expected .ply, .obj, .off or .stl)");
+               "unknown mesh format '" + path.extension().string() +
+                   "' (expected .ply, .obj, .off or .stl)");
 }
 
 Mesh read_mesh_from_memory(const std::string& bytes, MeshFormat format,
