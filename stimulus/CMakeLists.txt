@@ -26,6 +26,10 @@ persuade_module(stimulus
     src/image_set.cpp
     src/presenter.cpp
     src/renderer.cpp
+    src/renderer_draw.cpp
+    src/renderer_readback.cpp
+    src/renderer_resources.cpp
+    src/renderer_shaders.cpp
     src/roi_selection.cpp
     src/surface_markers.cpp
   PUBLIC_DEPS persuade::core Eigen3::Eigen
