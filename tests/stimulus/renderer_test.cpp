@@ -108,7 +108,7 @@ TEST(LambertRendering, FlatShadedCubeShowsThreeFaceIntensities) {
 
 // MSAA must blend the silhouette and nothing else, all round the mesh,
 // also where it leaves the image (only the mesh's screen footprint is
-// resolved; renderer.cpp, footprint). A white sphere on black, seen
+// resolved; renderer_readback.cpp, footprint). A white sphere on black, seen
 // orthographically, so its outline is a circle: pixels more than a pixel
 // from it are exactly 0 or 255, and those within 0.35 px are blends (the
 // four samples straddle the edge there). With --msaa 1 nothing is blended.
@@ -170,7 +170,7 @@ TEST(AntiAliasing, EffectiveSamplesNameTheCountRendered) {
 }
 
 // Back faces are culled only for closed, outward-oriented meshes seen from
-// outside (renderer.cpp, set_face_culling); these pin the cases where
+// outside (renderer_draw.cpp, set_face_culling); these pin the cases where
 // culling would be wrong.
 filter::Mesh keep_faces(const filter::Mesh& mesh, const std::function<bool(Eigen::Index)>& keep) {
   filter::Mesh out = mesh;
