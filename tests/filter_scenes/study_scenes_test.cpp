@@ -103,8 +103,10 @@ TEST(ContactLinks, JoinTouchingComponentsOnlyWithinTheGap) {
 }
 
 TEST(PartRoi, AMeshWithoutPartLabelsIsRefusedByName) {
+  RoiOptions options;
+  options.source_name = "m.ply";
   try {
-    select_roi(grid_plane(4, 1.0), RoiSpec::parse("part:2"), {.source_name = "m.ply"});
+    select_roi(grid_plane(4, 1.0), RoiSpec::parse("part:2"), options);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(),
