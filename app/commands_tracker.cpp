@@ -159,10 +159,11 @@ struct EmulateOptions {
   bool json = false;
 };
 
-json emulator_summary_json(const tr::EmulatorSummary& s, const std::string& link) {
-  return {{"pty", s.pty_path},
-          {"link", link},
-          {"started", s.started},
+// The fault plan's effects every emulator reports (ISCAN, Gazepoint,
+// Pupil), under the same JSON names.
+template <class Summary>
+json fault_counters_json(const Summary& s) {
+  return {{"started", s.started},
           {"records_generated", s.records_generated},
           {"records_sent", s.records_sent},
           {"records_truncated", s.records_truncated},
@@ -170,8 +171,15 @@ json emulator_summary_json(const tr::EmulatorSummary& s, const std::string& link
           {"records_during_hangup", s.records_during_hangup},
           {"garbage_bytes", s.garbage_bytes},
           {"garbage_runs", s.garbage_runs},
-          {"hangups", s.hangups},
-          {"bytes_dropped", s.bytes_dropped}};
+          {"hangups", s.hangups}};
+}
+
+json emulator_summary_json(const tr::EmulatorSummary& s, const std::string& link) {
+  json j = fault_counters_json(s);
+  j["pty"] = s.pty_path;
+  j["link"] = link;
+  j["bytes_dropped"] = s.bytes_dropped;
+  return j;
 }
 
 /// Stops `stop` on SIGINT/SIGTERM while `run` runs; returns its result.
@@ -218,22 +226,14 @@ void fill_network_emulator(Config& c, const EmulateOptions& o, int default_port,
   if (!o.gaze.empty()) c.gaze = tr::ScriptedGaze::load(o.gaze);
 }
 
-// The counters both network emulators' summaries have (the fault plan's
-// effects and the record counter), under the same JSON names.
+// The network emulators add their address, clock jumps and the record counter.
 template <class Summary>
 json emulator_summary_json(const std::string& uri, const Summary& s) {
-  return json{{"uri", uri},
-              {"started", s.started},
-              {"records_generated", s.records_generated},
-              {"records_sent", s.records_sent},
-              {"records_truncated", s.records_truncated},
-              {"records_stalled", s.records_stalled},
-              {"records_during_hangup", s.records_during_hangup},
-              {"garbage_bytes", s.garbage_bytes},
-              {"garbage_runs", s.garbage_runs},
-              {"hangups", s.hangups},
-              {"clock_jumps", s.clock_jumps},
-              {"last_counter", s.last_counter}};
+  json j = fault_counters_json(s);
+  j["uri"] = uri;
+  j["clock_jumps"] = s.clock_jumps;
+  j["last_counter"] = s.last_counter;
+  return j;
 }
 
 void run_gazepoint_emulator(const EmulateOptions& o) {
